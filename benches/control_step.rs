@@ -32,22 +32,31 @@ fn state_and_reference(t: f64) -> (State, Reference) {
 }
 
 /// Runs one controller: each iteration advances the time by 1 ms so warm
-/// starts see the small changes of a real control loop.
+/// starts see the small changes of a real control loop. The states are
+/// precomputed (5 s of the trajectory) so the timing is the controller's.
 fn bench_controller(c: &mut Criterion, group: &str, name: &str, mut ctrl: Box<dyn Controller>) {
     let mut out = StepOutput::default();
-    let mut t = 0.0;
+    let inputs: Vec<(f64, State, Reference)> = (0..5000)
+        .map(|k| {
+            let t = k as f64 * 1e-3;
+            let (s, r) = state_and_reference(t);
+            (t, s, r)
+        })
+        .collect();
     // Warm up the gain source outside the timing.
-    let (s, r) = state_and_reference(t);
-    ctrl.step(t, &s, &r, &mut out).expect("first step");
+    let (t0, s0, r0) = &inputs[0];
+    ctrl.step(*t0, s0, r0, &mut out).expect("first step");
+    let mut k = 0;
     let mut g = c.benchmark_group(group);
     g.bench_function(name, |b| {
         b.iter(|| {
-            t += 1e-3;
-            if t > 5.0 {
-                t = 0.0;
+            k = (k + 1) % inputs.len();
+            if k == 0 {
+                // Back to the start of the trajectory: a new run.
+                ctrl.reset();
             }
-            let (s, r) = state_and_reference(t);
-            ctrl.step(black_box(t), black_box(&s), black_box(&r), &mut out)
+            let (t, s, r) = &inputs[k];
+            ctrl.step(black_box(*t), black_box(s), black_box(r), &mut out)
                 .expect("step");
             black_box(&out);
         })

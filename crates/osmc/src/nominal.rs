@@ -39,6 +39,8 @@ pub struct NominalStep {
     pub u_add: Joints,
     /// Gravity torque.
     pub G: Joints,
+    /// Friction torque `b(q_dot)` of eq (41) at the measured speeds.
+    pub friction: Joints,
     /// Share of the payload carried by each arm.
     pub shares: [Share; ARMS],
     /// End-effector positions (world).
@@ -109,6 +111,7 @@ impl NominalModel {
                 S: Mat12::zeros(),
                 u_add: Joints::zeros(),
                 G: Joints::zeros(),
+                friction: Joints::zeros(),
                 shares: [Share {
                     force: Vector3::zeros(),
                     percent: 0.0,
@@ -149,25 +152,23 @@ impl NominalModel {
         let t = &self.terms;
         let st = &mut self.step;
         st.M = t.M;
-        let chol = t.M.cholesky().ok_or(scout_dyn::ModelError::Singular {
+        st.M_inv = invert_spd_by_arm(&t.M).ok_or(scout_dyn::ModelError::Singular {
             what: "mass matrix",
         })?;
-        st.M_inv = chol.inverse();
-        st.M_inv = (st.M_inv + st.M_inv.transpose()) * 0.5;
         st.C_v = t.C;
         for k in 0..DOF {
             st.C_v[(k, k)] += robot.friction[k].viscous;
         }
         st.M_dot = t.C + t.C.transpose();
-        st.A.fill(0.0);
-        st.B.fill(0.0);
+        st.A = Mat12::zeros();
+        st.B = Mat12x6::zeros();
         for i in 0..DOF {
             st.A[(i, DOF + i)] = 1.0;
         }
         let w = -(st.M_inv * st.C_v);
         st.A.fixed_view_mut::<DOF, DOF>(DOF, DOF).copy_from(&w);
         st.B.fixed_view_mut::<DOF, DOF>(DOF, 0).copy_from(&st.M_inv);
-        st.S.fill(0.0);
+        st.S = Mat12::zeros();
         let s22 = st.M_inv * self.R_inv * st.M_inv;
         st.S.fixed_view_mut::<DOF, DOF>(DOF, DOF)
             .copy_from(&((s22 + s22.transpose()) * 0.5));
@@ -185,10 +186,13 @@ impl NominalModel {
             &Vector3::zeros(),
         );
         if self.payload.mass > 0.0 {
-            self.load.distribute(
+            // Rigid-body inverse dynamics at the desired accelerations from
+            // the terms already at hand (no second RNEA pass).
+            let tau_rb = t.M * reference.qdd + t.C * state.qd + t.G;
+            self.load.distribute_torques(
                 robot,
                 &mut self.data,
-                reference.qdd.as_slice(),
+                tau_rb.as_slice(),
                 &wrench,
                 &reference.object_position,
                 Balance::Force,
@@ -204,13 +208,39 @@ impl NominalModel {
             }
         }
         for k in 0..DOF {
-            st.u_add[k] = t.G[k] + robot.friction[k].nonlinear(state.qd[k]);
+            let nonlinear = robot.friction[k].nonlinear(state.qd[k]);
+            st.friction[k] = robot.friction[k].viscous * state.qd[k] + nonlinear;
+            st.u_add[k] = t.G[k] + nonlinear;
         }
         for e in 0..ARMS {
             st.u_add -= st.J[e].transpose() * st.shares[e].force;
         }
         Ok(())
     }
+}
+
+/// The inverse of a symmetric positive definite 6 x 6 matrix such as `M` or
+/// `K_22`, symmetric; per arm (two closed-form 3 x 3 inverses) when it has no
+/// cross-arm entries (the mass matrix of two arms on a fixed base, the gain
+/// of split Riccati problems), else by a 6 x 6 Cholesky factorisation.
+/// `None` when it is not positive definite.
+#[allow(non_snake_case)]
+pub(crate) fn invert_spd_by_arm(M: &Mat6) -> Option<Mat6> {
+    let uncoupled = (0..3).all(|i| (3..6).all(|j| M[(i, j)] == 0.0 && M[(j, i)] == 0.0));
+    let mut inv = if uncoupled {
+        let mut inv = Mat6::zeros();
+        for a in 0..ARMS {
+            let block: Matrix3<f64> = M.fixed_view::<3, 3>(3 * a, 3 * a).into_owned();
+            let block_inv = scout_dyn::spd3_inverse(&block)?;
+            inv.fixed_view_mut::<3, 3>(3 * a, 3 * a)
+                .copy_from(&block_inv);
+        }
+        inv
+    } else {
+        M.cholesky()?.inverse()
+    };
+    inv = (inv + inv.transpose()) * 0.5;
+    Some(inv)
 }
 
 impl NominalModel {

@@ -3,11 +3,11 @@
 use scout_dyn::Robot;
 
 use crate::common::{finish, prepare, reference_rate, state_error};
-use crate::controller::{Controller, Joints, Reference, State, StepOutput, DOF, STATES};
+use crate::controller::{Controller, Joints, Reference, State, StepOutput, DOF};
 use crate::correction_gain::{correction_gain, CorrectionGain};
 use crate::error::ControlError;
 use crate::gain::{prepare_psa, Gains};
-use crate::nominal::{Mat12, Mat6, NominalModel, NominalStep};
+use crate::nominal::{invert_spd_by_arm, Mat12, Mat6, NominalModel, NominalStep};
 use crate::settings::{Settings, Switching, UncertaintyBounds};
 
 /// Internal quantities of the latest OSMC step (for tests, logs, analysis).
@@ -22,10 +22,6 @@ pub struct OsmcDiagnostics {
     pub u_corr: Joints,
     /// Correction gain and bounds (eqs 18-24, 31).
     pub correction: CorrectionGain,
-    /// The Riccati gain `K` and its time derivative.
-    pub K: Mat12,
-    /// `K_dot`.
-    pub K_dot: Mat12,
 }
 
 /// OSMC with the algebraic sliding surface `s = B^T K x_tilde` (eq 3):
@@ -74,8 +70,6 @@ impl Osmc {
                 u_n: Joints::zeros(),
                 u_corr: Joints::zeros(),
                 correction: CorrectionGain::default(),
-                K: Mat12::zeros(),
-                K_dot: Mat12::zeros(),
             },
         })
     }
@@ -83,6 +77,13 @@ impl Osmc {
     /// Internal quantities of the latest step.
     pub fn diagnostics(&self) -> &OsmcDiagnostics {
         &self.diagnostics
+    }
+
+    /// The Riccati gain `K` of the latest step and its time derivative
+    /// `K_dot` (zero unless the exact finite-horizon gain is used).
+    #[allow(non_snake_case)]
+    pub fn gain(&self) -> (&Mat12, &Mat12) {
+        (&self.gains.K, &self.gains.K_dot)
     }
 
     /// The nominal model terms of the latest step.
@@ -166,23 +167,22 @@ impl Osmc {
         let n = &self.nominal.step;
         let (K, K_dot) = (&self.gains.K, &self.gains.K_dot);
         let x_tilde = state_error(state, reference);
-        let mut x = nalgebra::SVector::<f64, STATES>::zeros();
-        x.fixed_rows_mut::<DOF>(0).copy_from(&state.q);
-        x.fixed_rows_mut::<DOF>(DOF).copy_from(&state.qd);
-        let kx = K * x_tilde;
-        let kx_vel: Joints = kx.fixed_rows::<DOF>(DOF).into_owned();
+        // Only the velocity rows of K v are needed (B = [0; M^-1]), and
+        // A x = [q_dot; A_22 q_dot] (eqs 48-50).
+        let K_vel = K.fixed_rows::<DOF>(DOF);
+        let kx_vel: Joints = K_vel * x_tilde;
         let K22: Mat6 = K.fixed_view::<DOF, DOF>(DOF, DOF).into_owned();
-        let K22_chol = ((K22 + K22.transpose()) * 0.5)
-            .cholesky()
-            .ok_or(ControlError::SingularSurface { t })?;
+        let K22_inv = invert_spd_by_arm(&K22).ok_or(ControlError::SingularSurface { t })?;
         let s = n.M_inv * kx_vel;
         // Equivalent control, eq (14).
-        let drift = reference_rate(reference) - n.A * x;
-        let r: Joints = (K * drift - K_dot * x_tilde)
-            .fixed_rows::<DOF>(DOF)
-            .into_owned()
-            + n.M_dot * s;
-        let u_n = n.M * K22_chol.solve(&r);
+        let mut drift = reference_rate(reference);
+        let a22_qd = n.A.fixed_view::<DOF, DOF>(DOF, DOF) * state.qd;
+        for k in 0..DOF {
+            drift[k] -= state.qd[k];
+            drift[DOF + k] -= a22_qd[k];
+        }
+        let r: Joints = K_vel * drift - K_dot.fixed_rows::<DOF>(DOF) * x_tilde + n.M_dot * s;
+        let u_n = n.M * (K22_inv * r);
         // Bounds and correction gain, eqs (18)-(24), (31), at the nominal
         // acceleration under u_add + u_n.
         let qdd_n = n.M_inv * (u_n - n.C_v * state.qd);
@@ -190,21 +190,19 @@ impl Osmc {
         self.nominal.body_magnitudes(&qdd_n, &mut magnitudes)?;
         let n = &self.nominal.step;
         let robot = self.nominal.robot();
-        let friction_abs = Joints::from_fn(|j, _| robot.friction[j].torque(state.qd[j]).abs());
+        let friction_abs = n.friction.abs();
         let correction =
             correction_gain(n, &K22, &magnitudes, &friction_abs, &self.bounds, &self.eta);
         let sw =
             Joints::from_fn(|j, _| correction.k_corr[j] * self.switch(s[j], correction.k_corr[j]));
         // Eq (15): u_corr = -(B^T K B)^-1 K_corr sw(s) = -M K22^-1 M K_corr sw(s).
-        let u_corr = -(n.M * K22_chol.solve(&(n.M * sw)));
+        let u_corr = -(n.M * (K22_inv * (n.M * sw)));
         let u = u_n + u_corr + n.u_add;
         self.diagnostics = OsmcDiagnostics {
             s,
             u_n,
             u_corr,
             correction,
-            K: *K,
-            K_dot: *K_dot,
         };
         out.s = s;
         finish(robot, state, &u, n, out)

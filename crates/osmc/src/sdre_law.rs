@@ -103,8 +103,7 @@ impl Sdre {
         )?;
         let n = &self.nominal.step;
         let x_tilde = state_error(state, reference);
-        let kx = self.gains.K * x_tilde;
-        let kx_vel: Joints = kx.fixed_rows::<DOF>(DOF).into_owned();
+        let kx_vel: Joints = self.gains.K.fixed_rows::<DOF>(DOF) * x_tilde;
         // B^T K x_tilde = M^-1 (K x_tilde)_vel: also the sliding variable of eq (3).
         let btkx = n.M_inv * kx_vel;
         let u_ff = n.M * reference.qdd + n.C_v * reference.qd;

@@ -86,7 +86,7 @@ fn steady_sign_settings() -> Settings {
 /// `x_dot`.
 fn s_dot(ctrl: &Osmc, state: &State, reference: &Reference, qdd_true: &Joints) -> Joints {
     let n = ctrl.nominal();
-    let d = ctrl.diagnostics();
+    let (K, K_dot) = ctrl.gain();
     let mut x_tilde = nalgebra::SVector::<f64, 12>::zeros();
     let mut x_tilde_dot = nalgebra::SVector::<f64, 12>::zeros();
     for k in 0..6 {
@@ -95,8 +95,8 @@ fn s_dot(ctrl: &Osmc, state: &State, reference: &Reference, qdd_true: &Joints) -
         x_tilde_dot[k] = state.qd[k] - reference.qd[k];
         x_tilde_dot[6 + k] = qdd_true[k] - reference.qdd[k];
     }
-    let kx: Joints = (d.K * x_tilde).fixed_rows::<6>(6).into_owned();
-    let kdx: Joints = (d.K * x_tilde_dot + d.K_dot * x_tilde)
+    let kx: Joints = (K * x_tilde).fixed_rows::<6>(6).into_owned();
+    let kdx: Joints = (K * x_tilde_dot + K_dot * x_tilde)
         .fixed_rows::<6>(6)
         .into_owned();
     // B_dot^T K x = -M^-1 M_dot M^-1 (K x)_vel.
@@ -175,7 +175,7 @@ fn reaching_condition_fails_outside_the_bounds() {
         // A disturbance that pushes every s_i away from zero: B^T K B d has the
         // sign of s when d = (B^T K B)^-1 ... use d = M K22^-1 M sgn(s) scaled.
         let n = ctrl.nominal();
-        let K22: SMatrix<f64, 6, 6> = ctrl.diagnostics().K.fixed_view::<6, 6>(6, 6).into_owned();
+        let K22: SMatrix<f64, 6, 6> = ctrl.gain().0.fixed_view::<6, 6>(6, 6).into_owned();
         let dir = n.M * K22.try_inverse().expect("K22") * n.M * s.map(f64::signum);
         let scale = 5.0 * 0.01 / dir.abs().max();
         let d = dir * scale;

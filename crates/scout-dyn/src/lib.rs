@@ -51,6 +51,7 @@ mod rnea;
 pub mod scout;
 mod sdc;
 pub mod spatial;
+mod spd3;
 mod terms;
 mod urdf;
 
@@ -63,5 +64,6 @@ pub use load_distribution::{Balance, LoadDistribution, Payload, Share};
 pub use model::{Body, Chain, JointKind, Robot, GRAVITY};
 pub use scout::{SCOUT_END_EFFECTORS, SCOUT_FRICTION, SCOUT_URDF};
 pub use spatial::Transform;
+pub use spd3::spd3_inverse;
 pub use terms::Terms;
 pub use urdf::DEFAULT_STRIBECK_VELOCITY;

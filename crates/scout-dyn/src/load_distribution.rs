@@ -101,6 +101,8 @@ pub struct LoadDistribution {
     h_inv: Vec<Matrix3<f64>>,
     g: Vec<Vector3<f64>>,
     tau: Vec<f64>,
+    /// RNEA output of [`LoadDistribution::distribute`].
+    tau_rb: Vec<f64>,
 }
 
 /// The result of one distribution, eq (46).
@@ -140,6 +142,7 @@ impl LoadDistribution {
             h_inv: vec![Matrix3::zeros(); e],
             g: vec![Vector3::zeros(); e],
             tau: vec![0.0; robot.dof()],
+            tau_rb: vec![0.0; robot.dof()],
         })
     }
 
@@ -155,6 +158,7 @@ impl LoadDistribution {
             h_inv: vec![Matrix3::zeros(); robot.chains.len()],
             g: vec![Vector3::zeros(); robot.chains.len()],
             tau: vec![0.0; robot.dof()],
+            tau_rb: vec![0.0; robot.dof()],
         }
     }
 
@@ -175,20 +179,52 @@ impl LoadDistribution {
         u: &mut [f64],
     ) -> Result<(), ModelError> {
         let n = robot.dof();
+        check_len("load-distribution workspace", self.tau.len(), n)?;
+        // tau = M qdd + C qd + G for every arm at once.
+        let mut tau = std::mem::take(&mut self.tau_rb);
+        tau.resize(n, 0.0);
+        let mut tau_vec = nalgebra::DVectorViewMut::from_slice(&mut tau, n);
+        let r = robot.rnea_into(data, qdd, &mut tau_vec);
+        let out = r.and_then(|_| {
+            self.distribute_torques(robot, data, &tau, wrench, object, balance, shares, u)
+        });
+        self.tau_rb = tau;
+        out
+    }
+
+    /// As [`Self::distribute`] with the rigid-body inverse dynamics
+    /// `tau_rb = M qdd + C qd + G` already known (a controller that has M, C
+    /// and G of the step saves the RNEA pass); friction is added here.
+    #[allow(clippy::too_many_arguments)]
+    pub fn distribute_torques(
+        &mut self,
+        robot: &Robot,
+        data: &mut Data,
+        tau_rb: &[f64],
+        wrench: &Vector6<f64>,
+        object: &Vector3<f64>,
+        balance: Balance,
+        shares: &mut [Share],
+        u: &mut [f64],
+    ) -> Result<(), ModelError> {
+        let n = robot.dof();
         let e = robot.chains.len();
         check_len("shares", shares.len(), e)?;
         check_len("u", u.len(), n)?;
+        check_len("tau_rb", tau_rb.len(), n)?;
         check_len("load-distribution workspace", self.tau.len(), n)?;
         if !wrench.iter().chain(object.iter()).all(|x| x.is_finite()) {
             return Err(ModelError::NonFinite {
                 name: "payload wrench".into(),
             });
         }
-        // tau = M qdd + C qd + G + b for every arm at once.
-        let mut tau_vec = nalgebra::DVectorViewMut::from_slice(&mut self.tau, n);
-        robot.rnea_into(data, qdd, &mut tau_vec)?;
+        if !tau_rb.iter().all(|x| x.is_finite()) {
+            return Err(ModelError::NonFinite {
+                name: "inverse-dynamics torques".into(),
+            });
+        }
         for k in 0..n {
-            self.tau[k] += robot.friction[k].torque(data.qd[k]);
+            self.tau[k] = tau_rb[k] + robot.friction[k].torque(data.qd[k]);
         }
         let rows = match balance {
             Balance::Force => 3,
@@ -305,12 +341,11 @@ impl LoadDistribution {
 /// numerically so (`det / trace^3` below 1e-14, about a 1e-7 ratio of the
 /// smallest to the largest eigenvalue).
 fn invert_spd3(h: &Matrix3<f64>) -> Option<Matrix3<f64>> {
-    let chol = h.cholesky()?;
-    let l = chol.l();
-    let d = (l[(0, 0)] * l[(1, 1)] * l[(2, 2)]).powi(2);
+    let inv = crate::spd3::spd3_inverse(h)?;
+    let d = h.determinant();
     let scale = h.trace().powi(3);
     if d.is_nan() || d <= 1e-14 * scale {
         return None;
     }
-    Some(chol.inverse())
+    Some(inv)
 }

@@ -121,6 +121,18 @@ where
         F: &Mat<D>,
         tau: f64,
     ) -> Result<FiniteHorizonGain<D>> {
+        self.gain_predicted(p, F, tau, None)
+    }
+
+    /// As [`Self::gain`], with `K_ss` warm-started from a predicted CARE
+    /// solution (see [`CareSolver::solve_predicted`]) when one is given.
+    pub fn gain_predicted(
+        &mut self,
+        p: &RiccatiProblem<D>,
+        F: &Mat<D>,
+        tau: f64,
+        guess: Option<&Mat<D>>,
+    ) -> Result<FiniteHorizonGain<D>> {
         let n = p.n();
         check_shape("F", F, n, n)?;
         check_finite("F", F)?;
@@ -128,7 +140,10 @@ where
         if !(tau.is_finite() && tau >= 0.0) {
             return Err(SdreError::InvalidTimeToGo { tau });
         }
-        let sol = self.care.solve(p)?;
+        let sol = match guess {
+            Some(g) => self.care.solve_predicted(p, g)?,
+            None => self.care.solve(p)?,
+        };
         let K_ss = sol.K;
         // A_cl = A - S K_ss (eq. 8)
         self.acl.copy_from(&p.A);

@@ -302,35 +302,66 @@ pub(crate) fn real_schur(h: &mut [f64], z: &mut [f64], n: usize) -> bool {
         if total > 100 * n {
             return false;
         }
-        let (s, t) = if its % 10 == 0 {
+        // Shifts: the eigenvalues of the trailing 2x2 block (or of the
+        // EISPACK/LAPACK exceptional block after 10 and 20 stagnant sweeps).
+        let (a, b, c, d) = if its % 20 == 10 {
+            let e = at(h, l + 1, l).abs() + at(h, l + 2, l + 1).abs();
+            let a = 0.75 * e + at(h, l, l);
+            (a, -0.4375 * e, e, a)
+        } else if its % 20 == 0 {
             let e = at(h, hi, hi - 1).abs() + at(h, hi - 1, hi - 2).abs();
-            (1.5 * e, e * e)
+            let a = 0.75 * e + at(h, hi, hi);
+            (a, -0.4375 * e, e, a)
         } else {
-            let (a, b, c, d) = (
+            (
                 at(h, hi - 1, hi - 1),
                 at(h, hi - 1, hi),
                 at(h, hi, hi - 1),
                 at(h, hi, hi),
-            );
-            (a + d, a * d - b * c)
+            )
         };
-        let h00 = at(h, l, l);
-        let h10 = at(h, l + 1, l);
-        let mut x = [
-            h00 * h00 + at(h, l, l + 1) * h10 - s * h00 + t,
-            h10 * (h00 + at(h, l + 1, l + 1) - s),
-            h10 * at(h, l + 2, l + 1),
-        ];
-        for k in l..hi {
+        let shifts = shift_pair(a, b, c, d);
+        // Start the sweep at the lowest row m where two consecutive small
+        // subdiagonals make the bulge negligible above it (dlahqr). The first
+        // column of (H - s1)(H - s2) is formed from the differences
+        // h_mm - s_i: the expanded form h_mm^2 - (s1 + s2) h_mm + s1 s2
+        // cancels catastrophically at a cluster (the Scout's triple slow pole
+        // sits at -1 beside poles at -1e5: 1e-9 differences from O(1) terms
+        // left the bulge pure rounding and the sweeps stalled).
+        let mut m = hi - 2;
+        let x = loop {
+            let v = first_column(h, n, m, shifts);
+            if m == l {
+                break v;
+            }
+            let above = at(h, m, m - 1).abs() * (v[1].abs() + v[2].abs());
+            let scale = v[0].abs()
+                * (at(h, m - 1, m - 1).abs() + at(h, m, m).abs() + at(h, m + 1, m + 1).abs());
+            if above <= eps * scale {
+                break v;
+            }
+            m -= 1;
+        };
+        let mut x = x;
+        for k in m..hi {
             let len = if k + 2 <= hi { 3 } else { 2 };
             let (u, beta, alpha) = house(&x, len);
             if beta != 0.0 {
-                let c0 = if k > l { k - 1 } else { l };
-                apply_left(h, n, &u, beta, len, k, c0, n);
+                if k > m {
+                    apply_left(h, n, &u, beta, len, k, k - 1, n);
+                } else {
+                    apply_left(h, n, &u, beta, len, k, k, n);
+                    if m > l {
+                        // The reflector's action on the (tiny) h[m, m-1];
+                        // the fill below it is below the deflation test's
+                        // threshold by the choice of m and is dropped.
+                        h[(k - 1) * n + k] *= 1.0 - beta * u[0] * u[0];
+                    }
+                }
                 let r1 = (k + 4).min(hi + 1);
                 apply_right(h, n, &u, beta, len, k, 0, r1);
                 apply_right(z, n, &u, beta, len, k, 0, n);
-                if k > l {
+                if k > m {
                     h[(k - 1) * n + k] = alpha;
                     h[(k - 1) * n + k + 1] = 0.0;
                     if len == 3 {
@@ -344,6 +375,54 @@ pub(crate) fn real_schur(h: &mut [f64], z: &mut [f64], n: usize) -> bool {
                 x[2] = if k + 3 <= hi { at(h, k + 3, k) } else { 0.0 };
             }
         }
+    }
+}
+
+/// The shifts of a double-shift sweep: the eigenvalues `(re1, im1, re2, im2)`
+/// of `[[a, b], [c, d]]`, computed on the scaled, trace-centred block; a real
+/// pair is replaced by twice the eigenvalue nearer `d` (as in LAPACK's
+/// dlahqr: two equal real shifts converge faster than two different ones).
+fn shift_pair(a: f64, b: f64, c: f64, d: f64) -> [f64; 4] {
+    let s = a.abs() + b.abs() + c.abs() + d.abs();
+    if s == 0.0 {
+        return [0.0; 4];
+    }
+    let (a, b, c, d) = (a / s, b / s, c / s, d / s);
+    let tr = 0.5 * (a + d);
+    let det = (a - tr) * (d - tr) - b * c;
+    let root = det.abs().sqrt();
+    if det >= 0.0 {
+        [tr * s, root * s, tr * s, -root * s]
+    } else {
+        let (r1, r2) = (tr + root, tr - root);
+        let r = if (r1 - d).abs() <= (r2 - d).abs() {
+            r1
+        } else {
+            r2
+        };
+        [r * s, 0.0, r * s, 0.0]
+    }
+}
+
+/// First column of `(H - s1)(H - s2)` at row `m` (scaled), from differences.
+fn first_column(h: &[f64], n: usize, m: usize, [r1, i1, r2, i2]: [f64; 4]) -> [f64; 3] {
+    let at = |i: usize, j: usize| h[j * n + i];
+    let h21 = at(m + 1, m);
+    let s = (at(m, m) - r2).abs() + i2.abs() + h21.abs();
+    if s == 0.0 {
+        return [0.0; 3];
+    }
+    let h21 = h21 / s;
+    let v = [
+        h21 * at(m, m + 1) + (at(m, m) - r1) * ((at(m, m) - r2) / s) - i1 * (i2 / s),
+        h21 * (at(m, m) + at(m + 1, m + 1) - r1 - r2),
+        h21 * at(m + 2, m + 1),
+    ];
+    let t = v[0].abs() + v[1].abs() + v[2].abs();
+    if t == 0.0 {
+        v
+    } else {
+        [v[0] / t, v[1] / t, v[2] / t]
     }
 }
 

@@ -413,10 +413,42 @@ where
         self.check_size(p)?;
         crate::checks::check_shape("K0", K0, self.n, self.n)?;
         crate::checks::check_finite("K0", K0)?;
+        if let Some(s) = self.try_warm(p, K0) {
+            return Ok(s);
+        }
+        let mut s = self.solve_cold(p)?;
+        s.report.fell_back = true;
+        Ok(s)
+    }
+
+    /// Warm solve from a predicted solution `guess` (for example the linear
+    /// extrapolation of the last two solutions of a control loop, which
+    /// saves about one Newton step); if that fails, from the last accepted
+    /// solution, then cold. Cold when there is no last solution.
+    pub fn solve_predicted(
+        &mut self,
+        p: &RiccatiProblem<D>,
+        guess: &Mat<D>,
+    ) -> Result<CareSolution<D>> {
+        self.check_size(p)?;
+        crate::checks::check_shape("guess", guess, self.n, self.n)?;
+        if !self.warm {
+            return self.solve_cold(p);
+        }
+        if guess.iter().all(|x| x.is_finite()) {
+            if let Some(s) = self.try_warm(p, guess) {
+                return Ok(s);
+            }
+        }
+        self.solve(p)
+    }
+
+    /// Newton-Kleinman from `K0`, verified; `None` when it fails.
+    fn try_warm(&mut self, p: &RiccatiProblem<D>, K0: &Mat<D>) -> Option<CareSolution<D>> {
         let st = self.settings;
         let mut K = K0.clone();
         symmetrize(&mut K);
-        let warm = newton_kleinman(
+        let out = newton_kleinman(
             &p.A,
             &p.S,
             &p.Q,
@@ -425,9 +457,10 @@ where
             st.newton_tol,
             st.residual_tol,
             &mut self.nk,
-        );
-        if let Ok(out) = warm {
-            if let Ok(report) = self.verify(
+        )
+        .ok()?;
+        let report = self
+            .verify(
                 p,
                 &K,
                 out.residual,
@@ -436,15 +469,11 @@ where
                 out.iterations,
                 0,
                 None,
-            ) {
-                self.K.copy_from(&K);
-                self.warm = true;
-                return Ok(CareSolution { K, report });
-            }
-        }
-        let mut s = self.solve_cold(p)?;
-        s.report.fell_back = true;
-        Ok(s)
+            )
+            .ok()?;
+        self.K.copy_from(&K);
+        self.warm = true;
+        Some(CareSolution { K, report })
     }
 }
 
