@@ -205,7 +205,7 @@ pub(crate) fn quasi_triangular_sylvester(
 /// Parlett-Reinsch diagonal balancing by powers of 2: `A <- D^-1 A D` so
 /// that row and column norms (off the diagonal) are comparable; `d` gets
 /// the diagonal of D. Exact in floating point (powers of 2).
-fn balance<D: StateDim>(A: &mut Mat<D>, d: &mut OVector<f64, D>)
+pub(crate) fn balance<D: StateDim>(A: &mut Mat<D>, d: &mut OVector<f64, D>)
 where
     DefaultAllocator: StateAlloc<D>,
 {

@@ -145,14 +145,19 @@ fn split_real_pair(h: &mut [f64], z: &mut [f64], n: usize, m: usize) {
 
 /// In-place real Schur form of the column-major `n x n` matrix in `h`;
 /// `z` receives the orthogonal `U` (`M = U T U'`). Returns `false` when the
-/// QR iteration does not converge (30 sweeps per eigenvalue).
+/// QR iteration does not converge (100 sweeps per eigenvalue).
 pub(crate) fn real_schur(h: &mut [f64], z: &mut [f64], n: usize) -> bool {
+    real_schur_sweeps(h, z, n).is_some()
+}
+
+/// [`real_schur`] returning the number of QR sweeps, `None` on failure.
+pub(crate) fn real_schur_sweeps(h: &mut [f64], z: &mut [f64], n: usize) -> Option<usize> {
     z[..n * n].iter_mut().for_each(|v| *v = 0.0);
     for i in 0..n {
         z[i * n + i] = 1.0;
     }
     if n <= 1 {
-        return true;
+        return Some(0);
     }
     // Hessenberg reduction, column by column (reflectors of any length).
     for k in 0..n.saturating_sub(2) {
@@ -233,7 +238,7 @@ pub(crate) fn real_schur(h: &mut [f64], z: &mut [f64], n: usize) -> bool {
     }
     let norm: f64 = h[..n * n].iter().map(|v| v.abs()).fold(0.0, f64::max);
     if norm == 0.0 {
-        return true;
+        return Some(0);
     }
     let norm_fro = h[..n * n].iter().map(|v| v * v).sum::<f64>().sqrt();
     let eps = f64::EPSILON;
@@ -279,7 +284,7 @@ pub(crate) fn real_schur(h: &mut [f64], z: &mut [f64], n: usize) -> bool {
         }
         if l == hi {
             if hi == 0 {
-                return true;
+                return Some(total);
             }
             hi -= 1;
             its = 0;
@@ -288,7 +293,7 @@ pub(crate) fn real_schur(h: &mut [f64], z: &mut [f64], n: usize) -> bool {
         if l + 1 == hi {
             split_real_pair(h, z, n, hi - 1);
             if hi < 2 {
-                return true;
+                return Some(total);
             }
             hi -= 2;
             its = 0;
@@ -300,7 +305,7 @@ pub(crate) fn real_schur(h: &mut [f64], z: &mut [f64], n: usize) -> bool {
         // 1e5 times larger (the Scout's slow poles, tests/scout_path_schur.rs)
         // deflates only linearly and needed more than LAPACK's 30.
         if total > 100 * n {
-            return false;
+            return None;
         }
         // Shifts: the eigenvalues of the trailing 2x2 block (or of the
         // EISPACK/LAPACK exceptional block after 10 and 20 stagnant sweeps).
@@ -622,6 +627,68 @@ mod tests {
     #[test]
     fn schur_of_clustered_scout_matrix() {
         check(&SCOUT_CLUSTER, 12);
+    }
+
+    /// One arm's Scout closed loop on the Z path, balanced (the matrix of
+    /// tests/scout_path_schur.rs): a triple pole at -1 beside poles at
+    /// -8.2e4, -2.6e4 and -2.0e4 rad/s.
+    const SCOUT_ARM_CLOSED_LOOP: [f64; 36] = [
+    0.0,
+    0.0,
+    0.0,
+    -203.28553713478468,
+    -0.0001866977737675175,
+    0.0026034606103987785,
+    0.0,
+    0.0,
+    0.0,
+    -0.0005459270461501668,
+    -165.18701289072038,
+    117.83918447036098,
+    0.0,
+    0.0,
+    0.0,
+    -0.0008458324679771966,
+    117.83456072243348,
+    -232.48465563249752,
+    128.0,
+    0.0,
+    0.0,
+    -26021.548736444223,
+    -0.0239005610251165,
+    0.3332586954659956,
+    0.0,
+    256.0,
+    0.0,
+    -0.1397673770863176,
+    -42288.875304794994,
+    30166.831270234426,
+    0.0,
+    0.0,
+    256.0,
+    -0.2165405643134983,
+    30165.647552569273,
+    -59517.07183674012,
+];
+
+    /// With the shifts' first column formed from expanded products
+    /// (`h^2 - (s1 + s2) h + s1 s2`, O(1) terms cancelling to 1e-18) the
+    /// bottom 3 x 3 cluster of this matrix took 380 sweeps; from
+    /// differences (dlahqr) the whole form takes a handful.
+    #[test]
+    fn clustered_slow_poles_converge_in_few_sweeps() {
+        let n = 6;
+        let m = nalgebra::SMatrix::<f64, 6, 6>::from_column_slice(&SCOUT_ARM_CLOSED_LOOP);
+        let mut balanced = m;
+        let mut d = nalgebra::SVector::<f64, 6>::zeros();
+        crate::lyapunov::balance(&mut balanced, &mut d);
+        for matrix in [m, balanced] {
+            let mut h = matrix.as_slice().to_vec();
+            let mut z = vec![0.0; n * n];
+            let sweeps = real_schur_sweeps(&mut h, &mut z, n).unwrap();
+            assert!(sweeps <= 2 * n, "{sweeps} sweeps");
+            check(matrix.as_slice(), n);
+        }
     }
 
     #[test]
