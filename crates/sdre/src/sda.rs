@@ -268,10 +268,44 @@ where
                 rcond: umin / umax,
             });
         }
-        w.x1.copy_from(&w.ak);
-        lu_solve(w.w.as_slice(), piv, w.x1.as_mut_slice(), n, n);
-        w.x2.copy_from(&w.gk);
-        lu_solve(w.w.as_slice(), piv, w.x2.as_mut_slice(), n, n);
+        // x1 = W^-1 A_k, x2 = W^-1 G_k. When W is well conditioned (pivot
+        // ratio above 1e-6): one solve for W^-1 (into t2), then two products
+        // (a product runs several times faster than a triangular solve with
+        // n right-hand sides at these sizes). Otherwise two solves: the
+        // explicit inverse costs accuracy on ill-conditioned problems (CAREX
+        // 10 with eps = 1e-7 lost two digits).
+        if umin / umax > 1e-6 {
+            w.t2.as_mut_slice().fill(0.0);
+            for i in 0..n {
+                w.t2[(i, i)] = 1.0;
+            }
+            lu_solve(w.w.as_slice(), piv, w.t2.as_mut_slice(), n, n);
+            gemm(
+                w.x1.as_mut_slice(),
+                0.0,
+                1.0,
+                w.t2.as_slice(),
+                Op::N,
+                w.ak.as_slice(),
+                Op::N,
+                n,
+            );
+            gemm(
+                w.x2.as_mut_slice(),
+                0.0,
+                1.0,
+                w.t2.as_slice(),
+                Op::N,
+                w.gk.as_slice(),
+                Op::N,
+                n,
+            );
+        } else {
+            w.x1.copy_from(&w.ak);
+            lu_solve(w.w.as_slice(), piv, w.x1.as_mut_slice(), n, n);
+            w.x2.copy_from(&w.gk);
+            lu_solve(w.w.as_slice(), piv, w.x2.as_mut_slice(), n, n);
+        }
         // H += A' (H x1)
         gemm(
             w.t1.as_mut_slice(),

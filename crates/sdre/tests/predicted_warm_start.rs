@@ -9,7 +9,10 @@ use nalgebra::{DMatrix, Dyn};
 use sdre::{CareMethod, CareSolver, RiccatiProblem, Settings};
 
 /// `A(t) = A0 + sin(t) A1` (smooth), with the random system's B, Q, R.
-fn path(seed: u64, n: usize) -> impl Fn(f64) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
+fn path(
+    seed: u64,
+    n: usize,
+) -> impl Fn(f64) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
     let (A0, B, Q, R) = common::random_system(seed, n);
     let (A1, _, _, _) = common::random_system(seed + 7, n);
     move |t: f64| (&A0 + &A1 * (0.3 * t.sin()), B.clone(), Q.clone(), R.clone())
@@ -78,5 +81,7 @@ fn bad_predictions_fall_back_to_the_last_solution() {
         assert!((&s.K - &cold.K).norm() <= 1e-8 * cold.K.norm());
     }
     // A guess of the wrong size is an error.
-    assert!(solver.solve_predicted(&p, &DMatrix::zeros(n + 1, n + 1)).is_err());
+    assert!(solver
+        .solve_predicted(&p, &DMatrix::zeros(n + 1, n + 1))
+        .is_err());
 }
