@@ -10,7 +10,7 @@
 #![allow(non_snake_case)]
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use nalgebra::{Matrix3, SMatrix, U12};
+use nalgebra::{Matrix3, SMatrix, U12, U6};
 use osmc::nominal::NominalModel;
 use osmc::{Joints, Reference, State};
 use sdre::{
@@ -196,6 +196,67 @@ fn solvers(c: &mut Criterion) {
     g.bench_function("psa_general_online", |b| {
         b.iter(|| black_box(general.eval(black_box(&A3), None).expect("psa").K))
     });
+    g.finish();
+    arm_solvers(c, &mode, &A, &S);
+}
+
+type M6 = SMatrix<f64, 6, 6>;
+
+/// The 6-state problem of one arm (states `[q_1..3, q_dot_1..3]` of the
+/// right arm): what the controllers solve, twice per step, because the arms
+/// are dynamically independent (`osmc::gain`).
+fn arm_solvers(c: &mut Criterion, mode: &Option<(String, usize)>, A: &M12, S: &M12) {
+    let idx = [0usize, 1, 2, 6, 7, 8];
+    let gather = |m: &M12| M6::from_fn(|i, j| m[(idx[i], idx[j])]);
+    let (A6, S6) = (gather(A), gather(S));
+    let Q6 = M6::identity() * 100.0;
+    let A6b = M6::from_fn(|i, j| {
+        A6[(i, j)] * (1.0 + 0.01 * ((((i * 7 + j * 3) % 5) as f64) - 2.0) / 2.0)
+    });
+    let p = RiccatiProblem::from_s(&A6, &S6, &Q6).expect("problem");
+    let mut solver = CareSolver::<U6>::new(6, Settings::default()).expect("solver");
+    let K0 = solver.solve_cold(&p).expect("cold").K;
+    let mut g = c.benchmark_group("sdre-arm");
+    let mut body = || {
+        black_box(solver.solve_cold(black_box(&p)).expect("cold").K);
+    };
+    counted(mode, "arm_care_cold", &mut body);
+    g.bench_function("care_cold", |b| b.iter(&mut body));
+    let mut pw = p.clone();
+    let mut flip = false;
+    let mut body = || {
+        flip = !flip;
+        pw.set_pair(if flip { &A6b } else { &A6 }, &S6).expect("set");
+        black_box(solver.solve(black_box(&pw)).expect("warm").K);
+    };
+    counted(mode, "arm_care_warm", &mut body);
+    g.bench_function("care_warm", |b| b.iter(&mut body));
+    let Acl = A6 - S6 * K0;
+    let C = -(Q6 + K0 * S6 * K0);
+    let mut lw = LyapunovSolver::new(&Acl).expect("schur");
+    let mut X = M6::zeros();
+    let mut body = || {
+        lw.refactor(black_box(&Acl)).expect("schur");
+        lw.solve_into(black_box(&C), &mut X).expect("lyap");
+        black_box(&X);
+    };
+    counted(mode, "arm_lyapunov", &mut body);
+    g.bench_function("lyapunov", |b| b.iter(&mut body));
+    let mut fh = FiniteHorizon::<U6>::new(6, Settings::default()).expect("fh");
+    let F = M6::zeros();
+    let mut t = 0.0;
+    let mut flip = false;
+    let mut body = || {
+        flip = !flip;
+        t += 1e-3;
+        if t > 5.9 {
+            t = 0.0;
+        }
+        pw.set_pair(if flip { &A6b } else { &A6 }, &S6).expect("set");
+        black_box(fh.gain(black_box(&pw), &F, 6.0 - t).expect("fh").K_dot);
+    };
+    counted(mode, "arm_finite_horizon_warm", &mut body);
+    g.bench_function("finite_horizon_warm", |b| b.iter(&mut body));
     g.finish();
 }
 

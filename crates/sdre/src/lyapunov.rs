@@ -121,8 +121,50 @@ fn small_sylvester(
 /// (length `p q`) receives `Y'` so both inner products run over contiguous
 /// memory. With `symmetric` (only valid for `T1 = T2` and symmetric `C`) the
 /// blocks above the diagonal are copied from below, halving the work.
+/// The Scout's sizes (12 and 6) run copies with the size a compile-time
+/// constant.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn quasi_triangular_sylvester(
+    t1: &[f64],
+    p: usize,
+    t2: &[f64],
+    q: usize,
+    c: &mut [f64],
+    yt: &mut [f64],
+    b1: &mut [(usize, usize)],
+    b2: &mut [(usize, usize)],
+    symmetric: bool,
+) -> Result<()> {
+    match (p, q) {
+        (12, 12) => sylvester_kernel(
+            &t1[..144],
+            12,
+            &t2[..144],
+            12,
+            &mut c[..144],
+            &mut yt[..144],
+            b1,
+            b2,
+            symmetric,
+        ),
+        (6, 6) => sylvester_kernel(
+            &t1[..36],
+            6,
+            &t2[..36],
+            6,
+            &mut c[..36],
+            &mut yt[..36],
+            b1,
+            b2,
+            symmetric,
+        ),
+        _ => sylvester_kernel(t1, p, t2, q, c, yt, b1, b2, symmetric),
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn sylvester_kernel(
     t1: &[f64],
     p: usize,
     t2: &[f64],

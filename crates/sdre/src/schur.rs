@@ -11,6 +11,7 @@
 
 /// Householder vector for `x` (length 2 or 3): returns `(u, beta, alpha)` with
 /// `(I - beta u u') x = alpha e1`; `beta = 0` when `x = 0`.
+#[inline(always)]
 fn house(x: &[f64; 3], len: usize) -> ([f64; 3], f64, f64) {
     let norm = x[..len].iter().map(|v| v * v).sum::<f64>().sqrt();
     if norm == 0.0 {
@@ -28,6 +29,7 @@ fn house(x: &[f64; 3], len: usize) -> ([f64; 3], f64, f64) {
 
 #[allow(clippy::too_many_arguments)]
 /// Apply `P = I - beta u u'` from the left to rows `r0..r0+len`, columns `c0..c1` of `h` (`n x n`).
+#[inline(always)]
 fn apply_left(
     h: &mut [f64],
     n: usize,
@@ -59,6 +61,7 @@ fn apply_left(
 
 #[allow(clippy::too_many_arguments)]
 /// Apply `P` from the right to columns `c0..c0+len`, rows `r0..r1`.
+#[inline(always)]
 fn apply_right(
     h: &mut [f64],
     n: usize,
@@ -94,6 +97,7 @@ fn apply_right(
 /// If the converged 2x2 block at rows/columns `m, m+1` has real eigenvalues,
 /// rotate it to upper triangular form (a Givens rotation whose first column
 /// is an eigenvector), updating `h` and `z`.
+#[inline(always)]
 fn split_real_pair(h: &mut [f64], z: &mut [f64], n: usize, m: usize) {
     let at = |h: &[f64], i: usize, j: usize| h[j * n + i];
     let (a, b, c, d) = (
@@ -151,7 +155,20 @@ pub(crate) fn real_schur(h: &mut [f64], z: &mut [f64], n: usize) -> bool {
 }
 
 /// [`real_schur`] returning the number of QR sweeps, `None` on failure.
+///
+/// The sizes of the Scout problem (12 states, 6 per arm) get their own
+/// copies of the algorithm with `n` a compile-time constant (bounds checks
+/// and index arithmetic fold away; about twice as fast at n = 12).
 pub(crate) fn real_schur_sweeps(h: &mut [f64], z: &mut [f64], n: usize) -> Option<usize> {
+    match n {
+        12 => schur_kernel(&mut h[..144], &mut z[..144], 12),
+        6 => schur_kernel(&mut h[..36], &mut z[..36], 6),
+        _ => schur_kernel(h, z, n),
+    }
+}
+
+#[inline(always)]
+fn schur_kernel(h: &mut [f64], z: &mut [f64], n: usize) -> Option<usize> {
     z[..n * n].iter_mut().for_each(|v| *v = 0.0);
     for i in 0..n {
         z[i * n + i] = 1.0;
@@ -387,6 +404,7 @@ pub(crate) fn real_schur_sweeps(h: &mut [f64], z: &mut [f64], n: usize) -> Optio
 /// of `[[a, b], [c, d]]`, computed on the scaled, trace-centred block; a real
 /// pair is replaced by twice the eigenvalue nearer `d` (as in LAPACK's
 /// dlahqr: two equal real shifts converge faster than two different ones).
+#[inline(always)]
 fn shift_pair(a: f64, b: f64, c: f64, d: f64) -> [f64; 4] {
     let s = a.abs() + b.abs() + c.abs() + d.abs();
     if s == 0.0 {
@@ -410,6 +428,7 @@ fn shift_pair(a: f64, b: f64, c: f64, d: f64) -> [f64; 4] {
 }
 
 /// First column of `(H - s1)(H - s2)` at row `m` (scaled), from differences.
+#[inline(always)]
 fn first_column(h: &[f64], n: usize, m: usize, [r1, i1, r2, i2]: [f64; 4]) -> [f64; 3] {
     let at = |i: usize, j: usize| h[j * n + i];
     let h21 = at(m + 1, m);
