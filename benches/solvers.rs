@@ -226,7 +226,8 @@ fn arm_solvers(c: &mut Criterion, mode: &Option<(String, usize)>, A: &M12, S: &M
     let mut flip = false;
     let mut body = || {
         flip = !flip;
-        pw.set_pair(if flip { &A6b } else { &A6 }, &S6).expect("set");
+        pw.set_pair(if flip { &A6b } else { &A6 }, &S6)
+            .expect("set");
         black_box(solver.solve(black_box(&pw)).expect("warm").K);
     };
     counted(mode, "arm_care_warm", &mut body);
@@ -252,7 +253,8 @@ fn arm_solvers(c: &mut Criterion, mode: &Option<(String, usize)>, A: &M12, S: &M
         if t > 5.9 {
             t = 0.0;
         }
-        pw.set_pair(if flip { &A6b } else { &A6 }, &S6).expect("set");
+        pw.set_pair(if flip { &A6b } else { &A6 }, &S6)
+            .expect("set");
         black_box(fh.gain(black_box(&pw), &F, 6.0 - t).expect("fh").K_dot);
     };
     counted(mode, "arm_finite_horizon_warm", &mut body);

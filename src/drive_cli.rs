@@ -7,76 +7,14 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use anyhow::{bail, Context};
-use dlcc::path::JointReference;
+use dlcc::drive::{
+    DriveOptions, PathController, SdreWeights, DEFAULT_SDRE_POLE_PERIOD, HOMING_TIME,
+};
 use dlcc::scenario::{ControllerKind, Scenario};
 use dlcc::{Config, McapRecorder, StepRecord};
-use due_link::drive::{drive, DriveConfig, DriveRecord, TorqueController};
+use due_link::drive::{drive, DriveConfig, DriveRecord};
 use due_link::link::{Link, LinkConfig, PortSpec};
-use osmc::{Controller, Joints, Reference, State, StepOutput};
-
-/// Seconds to move from wherever the robot is to the path's start posture
-/// (a quintic joint-space move, at rest at both ends) before the path begins.
-pub const HOMING_TIME: f64 = 2.0;
-
-/// The osmc controller behind the drive loop's interface: a homing move,
-/// then the configured path.
-struct PathController {
-    controller: Box<dyn Controller>,
-    reference: JointReference,
-    data: scout_dyn::Data,
-    start: Joints,
-    home_from: Option<Joints>,
-    out: StepOutput,
-    /// Per step: the reference and the controller output (for the recording).
-    log: Vec<(Reference, StepOutput)>,
-}
-
-fn quintic(s: f64) -> (f64, f64, f64) {
-    let s = s.clamp(0.0, 1.0);
-    (
-        10.0 * s.powi(3) - 15.0 * s.powi(4) + 6.0 * s.powi(5),
-        30.0 * s.powi(2) - 60.0 * s.powi(3) + 30.0 * s.powi(4),
-        60.0 * s - 180.0 * s.powi(2) + 120.0 * s.powi(3),
-    )
-}
-
-impl PathController {
-    fn reference(&mut self, t: f64, q: &Joints) -> Result<Reference, dlcc::DlccError> {
-        let from = *self.home_from.get_or_insert(*q);
-        if t < HOMING_TIME {
-            let (s, ds, dds) = quintic(t / HOMING_TIME);
-            let d = self.start - from;
-            let mut r = self.reference.at_with(0.0, &mut self.data)?;
-            r.q = from + d * s;
-            r.qd = d * (ds / HOMING_TIME);
-            r.qdd = d * (dds / (HOMING_TIME * HOMING_TIME));
-            r.object_acceleration = nalgebra::Vector3::zeros();
-            return Ok(r);
-        }
-        let tp = (t - HOMING_TIME).min(self.reference.path().duration());
-        self.reference.at_with(tp, &mut self.data)
-    }
-}
-
-impl TorqueController for PathController {
-    fn torques(
-        &mut self,
-        t: f64,
-        q: &[f64; 6],
-        qd: &[f64; 6],
-        out: &mut [f64; 6],
-    ) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
-        let state = State {
-            q: Joints::from_column_slice(q),
-            qd: Joints::from_column_slice(qd),
-        };
-        let r = self.reference(t, &state.q)?;
-        self.controller.step(t, &state, &r, &mut self.out)?;
-        out.copy_from_slice(self.out.torque.as_slice());
-        self.log.push((r, self.out));
-        Ok(())
-    }
-}
+use osmc::{Joints, Reference, State, StepOutput};
 
 /// `cooparm drive`.
 pub fn run(
@@ -86,6 +24,7 @@ pub fn run(
     out: Option<&Path>,
     rate: f64,
     payload: f64,
+    sdre_weights: &str,
 ) -> anyhow::Result<()> {
     if !(payload.is_finite() && payload >= 0.0) {
         bail!("--payload must be a mass in kg >= 0 (got {payload})");
@@ -100,16 +39,33 @@ pub fn run(
         other => bail!("--controller must be 'osmc' or 'sdre' (got '{other}')"),
     };
     let scenario = Scenario::new(&config)?;
-    let start = scenario.reference.at(0.0)?.q;
-    let mut ctrl = PathController {
-        controller: scenario.controller(kind, payload)?,
-        reference: scenario.reference.clone(),
-        data: scenario.robot.data(),
-        start,
-        home_from: None,
-        out: StepOutput::default(),
-        log: Vec::new(),
+    let sdre_weights = match sdre_weights {
+        "configured" => SdreWeights::Configured,
+        "rate-limited" => SdreWeights::RateLimited {
+            pole_period: DEFAULT_SDRE_POLE_PERIOD,
+        },
+        other => bail!("--sdre-weights must be 'configured' or 'rate-limited' (got '{other}')"),
     };
+    let options = DriveOptions {
+        rate_hz: rate,
+        payload,
+        sdre_weights,
+        ..DriveOptions::default()
+    };
+    // Refuses a controller the rate cannot hold (the SDRE with Table IV's
+    // weights), before anything is opened.
+    let mut ctrl = PathController::new(&scenario, kind, &options)?;
+    if let Some(k) = ctrl.r_scale() {
+        eprintln!(
+            "SDRE with rate-limited weights: R = {k:.3e} x the configured R (not the paper's)"
+        );
+    }
+    if let Some(l) = ctrl.lambda() {
+        eprintln!(
+            "OSMC boundary-layer bandwidth {l} rad/s at {rate} Hz (lambda T = {:.2})",
+            l / rate
+        );
+    }
     let mut recorder = match out {
         Some(p) => {
             let names = scenario
@@ -134,7 +90,7 @@ pub fn run(
     let flag = stop.clone();
     ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst))
         .context("installing the Ctrl-C handler")?;
-    let duration = HOMING_TIME + scenario.reference.path().duration();
+    let duration = ctrl.duration();
     let cfg = DriveConfig {
         rate_hz: rate,
         duration: Some(Duration::from_secs_f64(duration)),
@@ -156,7 +112,7 @@ pub fn run(
     );
     if let Some(mut rec) = recorder.take() {
         let mut data = scenario.robot.data();
-        for (d, (r, o)) in report.records.iter().zip(&ctrl.log) {
+        for (d, (r, o)) in report.records.iter().zip(ctrl.log()) {
             let step = drive_step(&scenario, &mut data, d, r, o)?;
             rec.write_step("", &step)?;
         }

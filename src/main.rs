@@ -114,6 +114,11 @@ enum Command {
         /// The payload the robot carries (kg); the emulator carries none.
         #[arg(long, default_value_t = 0.0)]
         payload: f64,
+        /// SDRE weights: "configured" (Table IV by default; refused when its
+        /// closed loop is too fast for the rate) or "rate-limited" (R scaled up
+        /// until the fastest pole is at |p| T = 0.3; not the paper's weights).
+        #[arg(long, default_value = "configured")]
+        sdre_weights: String,
         /// A TOML configuration (path, controller settings, payload).
         #[arg(long)]
         config: Option<PathBuf>,
@@ -155,6 +160,7 @@ fn main() -> ExitCode {
             controller,
             rate,
             payload,
+            sdre_weights,
             config,
             out,
         } => drive_cli::run(
@@ -164,6 +170,7 @@ fn main() -> ExitCode {
             out.as_deref(),
             rate,
             payload,
+            &sdre_weights,
         ),
     };
     match result {

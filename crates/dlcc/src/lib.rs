@@ -12,6 +12,7 @@
 //! | [`path`] | task-space paths of the payload (Z path, line, waypoints) with a quintic time law, and the joint references `x_des` by closed-form IK |
 //! | [`config`] | the TOML configuration with every default visible, validated at the door |
 //! | [`record`] | per-step and per-trial records: states, references, torques and clipping, sliding variables, `E(t)` of eq (59), load shares |
+//! | [`drive`] | the path over the serial drive loop: the homing + path adaptor of `cooparm drive`, its rate-dependent settings, an ideal-timing model of the loop |
 //! | [`mcap_out`] | the MCAP recording (JSON channels for Foxglove, `foxglove.JointStates` for its 3D panel), written atomically |
 //!
 //! Hand-written here: the path time law and the survey (no crate does IK-
@@ -20,6 +21,7 @@
 #![allow(non_snake_case)]
 
 pub mod config;
+pub mod drive;
 pub mod error;
 pub mod mcap_out;
 pub mod path;
