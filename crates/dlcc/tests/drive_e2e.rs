@@ -53,8 +53,18 @@ const HOME_OFFSET: [f64; 6] = [0.1, 0.15, -0.15, -0.1, 0.15, -0.15];
 /// by 5 % moves the states by more than this, `crates/due-link/tests/e2e.rs`);
 /// defects of the adaptor, which both runs share, are caught by the
 /// tracking bounds (the finite-horizon gain ending 2 s early made the
-/// error 0.3 rad, the raw measured state 34 mm).
-const EMULATED_VS_SIMULATED: f64 = 0.005;
+/// error 0.3 rad, the raw measured state 34 mm). Eight counts, not four: a
+/// full test-suite run (other test binaries building and running beside
+/// it) saw 7.7 mrad beyond the one-period allowance at a friction stop,
+/// with two missed deadlines, while the tracking stayed at 0.7 mm.
+const EMULATED_VS_SIMULATED: f64 = 0.010;
+
+/// The emulated run's largest end-effector error may exceed the loop
+/// model's by at most this, m: the statement "tracks the path as in
+/// simulation". Half an ADC count of quantisation in the measured angles
+/// is about 0.3 mm at the arms' reach; timing at the friction stops adds
+/// the rest (measured: 0.48-0.78 mm against 0.27 mm).
+const TRACKING_EXCESS: f64 = 1.0e-3;
 
 /// The same for the SDRE with the rate-limited weights, rad. Its `R` is
 /// scaled up some 2e7 times to bring the fastest pole to `|p| T = 0.3`, so
@@ -219,6 +229,12 @@ fn osmc_drives_the_whole_z_path_over_the_pty_like_the_simulation() {
         r.simulated.max_ee_error
     );
     assert!(r.emulated.max_ee_error < 2e-3, "{:?}", r.emulated);
+    assert!(
+        r.emulated.max_ee_error - r.simulated.max_ee_error < TRACKING_EXCESS,
+        "emulated {:?} vs simulated {:?}",
+        r.emulated,
+        r.simulated
+    );
     assert!(r.wall < Duration::from_secs(12), "{:?}", r.wall);
 }
 
