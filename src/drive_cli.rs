@@ -110,6 +110,24 @@ pub fn run(
         report.clipped_steps,
         report.disarmed
     );
+    if let Some(from) = ctrl.home_from().copied() {
+        // Measured (quantised) angles against the homing move and the path.
+        let tr = dlcc::drive::tracking(
+            &scenario.reference,
+            &from,
+            report
+                .records
+                .iter()
+                .filter(|r| r.telemetry_ok)
+                .map(|r| (r.t, r.q)),
+        )?;
+        say!(
+            "tracking (measured angles): end-effector error on the path max {:.2} mm, rms {:.2} mm; largest joint error {:.4} rad",
+            tr.max_ee_error * 1e3,
+            tr.rms_ee_error * 1e3,
+            tr.max_joint_error
+        );
+    }
     if let Some(mut rec) = recorder.take() {
         let mut data = scenario.robot.data();
         for (d, (r, o)) in report.records.iter().zip(ctrl.log()) {
