@@ -194,11 +194,14 @@ where
                 ..
             } => {
                 // Eq (38) only: no Riccati problem is formed online.
-                let series = self.series.as_ref().ok_or(ControlError::InvalidSetting {
-                    name: "gain",
-                    reason: "the PSA series was not prepared (GainScheduler::prepare_series)"
-                        .into(),
-                })?;
+                let series = self
+                    .series
+                    .as_ref()
+                    .ok_or_else(|| ControlError::InvalidSetting {
+                        name: "gain",
+                        reason: "the PSA series was not prepared (GainScheduler::prepare_series)"
+                            .into(),
+                    })?;
                 let g = series.g(A, S);
                 series.series.eval_into(g, &mut self.K)?;
                 self.K_dot.as_mut_slice().fill(0.0);
