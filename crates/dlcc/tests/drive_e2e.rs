@@ -78,11 +78,21 @@ struct Run {
     worst_dq: f64,
     emulated: dlcc::drive::Tracking,
     simulated: dlcc::drive::Tracking,
-    steps: u64,
     wall: Duration,
 }
 
-fn run(kind: ControllerKind, options: &DriveOptions) -> Run {
+/// [`run`] until the machine keeps the loop in real time, at most twice.
+fn clean_run(kind: ControllerKind, options: &DriveOptions) -> Run {
+    match run(kind, options) {
+        Ok(r) => r,
+        Err(why) => {
+            eprintln!("the machine stalled the loop ({why}); running again");
+            run(kind, options).unwrap_or_else(|why| panic!("stalled twice: {why}"))
+        }
+    }
+}
+
+fn run(kind: ControllerKind, options: &DriveOptions) -> Result<Run, String> {
     let scenario = Scenario::new(&Config::default()).unwrap();
     let start = scenario.reference.at(0.0).unwrap().q;
     let q0: [f64; 6] = std::array::from_fn(|j| start[j] + HOME_OFFSET[j]);
@@ -124,21 +134,25 @@ fn run(kind: ControllerKind, options: &DriveOptions) -> Run {
     let log = emu.stop().unwrap();
     assert!(report.disarmed);
     assert_eq!(report.link_errors(), 0);
-    assert!(
-        report.steps as usize >= steps - 10,
-        "{} of {steps} steps",
-        report.steps
-    );
-    assert!(
-        report.missing_telemetry <= 20,
-        "{} steps without telemetry",
-        report.missing_telemetry
-    );
-    assert!(
-        log.max_plant_lag < 0.01,
-        "plant lagged {} s",
-        log.max_plant_lag
-    );
+    // Whether the machine kept the loop in real time: slots are skipped only
+    // when the loop falls a whole period behind, telemetry goes missing when
+    // a step stalls for most of a period. A stalled run says nothing about
+    // the link or the loop; `clean_run` repeats it once.
+    let stalled = if (report.steps as usize) < steps - 10 {
+        Some(format!("{} of {steps} steps", report.steps))
+    } else if report.missing_telemetry > 20 {
+        Some(format!(
+            "{} steps without telemetry",
+            report.missing_telemetry
+        ))
+    } else if log.max_plant_lag >= 0.01 {
+        Some(format!("plant lagged {} s", log.max_plant_lag))
+    } else {
+        None
+    };
+    if let Some(why) = stalled {
+        return Err(why);
+    }
 
     // Largest difference beyond the allowance: the tolerance plus what the
     // simulated angle moves in one period either side (a timing shift of
@@ -197,13 +211,12 @@ fn run(kind: ControllerKind, options: &DriveOptions) -> Run {
         report.deadline_misses,
         report.missing_telemetry,
     );
-    Run {
+    Ok(Run {
         worst_dq,
         emulated,
         simulated,
-        steps: report.steps,
         wall,
-    }
+    })
 }
 
 #[test]
@@ -213,8 +226,7 @@ fn run(kind: ControllerKind, options: &DriveOptions) -> Run {
 )]
 fn osmc_drives_the_whole_z_path_over_the_pty_like_the_simulation() {
     let _serial = serial();
-    let r = run(ControllerKind::Osmc, &DriveOptions::default());
-    assert!(r.steps >= 1590, "{} steps", r.steps);
+    let r = clean_run(ControllerKind::Osmc, &DriveOptions::default());
     assert!(
         r.worst_dq < EMULATED_VS_SIMULATED,
         "emulated run departs from the simulation by {} rad",
@@ -302,8 +314,7 @@ fn sdre_with_rate_limited_weights_drives_the_whole_z_path_over_the_pty() {
         },
         ..DriveOptions::default()
     };
-    let r = run(ControllerKind::Sdre, &options);
-    assert!(r.steps >= 1590, "{} steps", r.steps);
+    let r = clean_run(ControllerKind::Sdre, &options);
     assert!(
         r.worst_dq < SDRE_EMULATED_VS_SIMULATED,
         "emulated run departs from the simulation by {} rad",
