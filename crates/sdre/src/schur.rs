@@ -651,44 +651,7 @@ mod tests {
     /// One arm's Scout closed loop on the Z path, balanced (the matrix of
     /// tests/scout_path_schur.rs): a triple pole at -1 beside poles at
     /// -8.2e4, -2.6e4 and -2.0e4 rad/s.
-    const SCOUT_ARM_CLOSED_LOOP: [f64; 36] = [
-        0.0,
-        0.0,
-        0.0,
-        -203.28553713478468,
-        -0.0001866977737675175,
-        0.0026034606103987785,
-        0.0,
-        0.0,
-        0.0,
-        -0.0005459270461501668,
-        -165.18701289072038,
-        117.83918447036098,
-        0.0,
-        0.0,
-        0.0,
-        -0.0008458324679771966,
-        117.83456072243348,
-        -232.48465563249752,
-        128.0,
-        0.0,
-        0.0,
-        -26021.548736444223,
-        -0.0239005610251165,
-        0.3332586954659956,
-        0.0,
-        256.0,
-        0.0,
-        -0.1397673770863176,
-        -42288.875304794994,
-        30166.831270234426,
-        0.0,
-        0.0,
-        256.0,
-        -0.2165405643134983,
-        30165.647552569273,
-        -59517.07183674012,
-    ];
+    const SCOUT_ARM_CLOSED_LOOP: [f64; 36] = include!("../tests/data/scout_arm_closed_loop.in");
 
     /// With the shifts' first column formed from expanded products
     /// (`h^2 - (s1 + s2) h + s1 s2`, O(1) terms cancelling to 1e-18) the
