@@ -227,7 +227,8 @@ impl NominalModel {
 #[allow(non_snake_case)]
 pub(crate) fn invert_spd_by_arm(M: &Mat6) -> Option<Mat6> {
     let uncoupled = (0..3).all(|i| (3..6).all(|j| M[(i, j)] == 0.0 && M[(j, i)] == 0.0));
-    let mut inv = if uncoupled {
+    if uncoupled {
+        // spd3_inverse returns symmetric blocks.
         let mut inv = Mat6::zeros();
         for a in 0..ARMS {
             let block: Matrix3<f64> = M.fixed_view::<3, 3>(3 * a, 3 * a).into_owned();
@@ -235,12 +236,11 @@ pub(crate) fn invert_spd_by_arm(M: &Mat6) -> Option<Mat6> {
             inv.fixed_view_mut::<3, 3>(3 * a, 3 * a)
                 .copy_from(&block_inv);
         }
-        inv
+        Some(inv)
     } else {
-        M.cholesky()?.inverse()
-    };
-    inv = (inv + inv.transpose()) * 0.5;
-    Some(inv)
+        let inv = M.cholesky()?.inverse();
+        Some((inv + inv.transpose()) * 0.5)
+    }
 }
 
 impl NominalModel {

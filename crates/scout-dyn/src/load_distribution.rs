@@ -181,8 +181,8 @@ impl LoadDistribution {
         let n = robot.dof();
         check_len("load-distribution workspace", self.tau.len(), n)?;
         // tau = M qdd + C qd + G for every arm at once.
+        // Same length as `tau` (checked above): both are made for the robot.
         let mut tau = std::mem::take(&mut self.tau_rb);
-        tau.resize(n, 0.0);
         let mut tau_vec = nalgebra::DVectorViewMut::from_slice(&mut tau, n);
         let r = robot.rnea_into(data, qdd, &mut tau_vec);
         let out = r.and_then(|_| {

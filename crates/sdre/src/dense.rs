@@ -370,6 +370,15 @@ fn lu_solve_fixed<const N: usize, const NN: usize>(
     }
 }
 
+/// `inv(a)` into `out` from the output of [`lu_factor`].
+pub(crate) fn lu_inverse(lu: &[f64], piv: &[usize], out: &mut [f64], n: usize) {
+    out[..n * n].iter_mut().for_each(|x| *x = 0.0);
+    for i in 0..n {
+        out[i * n + i] = 1.0;
+    }
+    lu_solve(lu, piv, out, n, n);
+}
+
 /// Factor `a` (overwritten), write `inv(a)` to `out`; return the reciprocal
 /// 1-norm condition number `1 / (|a|_1 |inv(a)|_1)` (0 when singular).
 pub(crate) fn invert(a: &mut [f64], piv: &mut [usize], out: &mut [f64], n: usize) -> f64 {
@@ -378,11 +387,7 @@ pub(crate) fn invert(a: &mut [f64], piv: &mut [usize], out: &mut [f64], n: usize
     if umin == 0.0 || !umin.is_finite() {
         return 0.0;
     }
-    out[..n * n].iter_mut().for_each(|x| *x = 0.0);
-    for i in 0..n {
-        out[i * n + i] = 1.0;
-    }
-    lu_solve(a, piv, out, n, n);
+    lu_inverse(a, piv, out, n);
     let inorm = norm1_slice(out, n);
     if !inorm.is_finite() || anorm == 0.0 {
         return 0.0;

@@ -73,6 +73,10 @@ where
 pub(crate) struct NkOutcome {
     pub(crate) iterations: usize,
     pub(crate) residual: f64,
+    /// `Some(scale)` when the work's `res` and `t1` hold the residual matrix
+    /// and `K S K` of the returned K (with the residual's scale), so the
+    /// caller's verification need not compute them again.
+    pub(crate) current: Option<f64>,
 }
 
 /// Exact line search of Benner & Byers (IEEE TAC 43(1), 1998): with the
@@ -222,6 +226,7 @@ where
             return Ok(NkOutcome {
                 iterations: it - 1,
                 residual: prev,
+                current: None,
             });
         }
         K.copy_from(&w.kn);
@@ -229,6 +234,7 @@ where
             return Ok(NkOutcome {
                 iterations: it,
                 residual: r,
+                current: Some(scale),
             });
         }
         prev = r;

@@ -38,7 +38,7 @@
 #![allow(non_snake_case)]
 
 use crate::dense::fro;
-use crate::dense::{gemm, invert, ln_abs_det, lu_factor, lu_solve, symmetrize, Op};
+use crate::dense::{gemm, invert, ln_abs_det, lu_factor, lu_inverse, lu_solve, symmetrize, Op};
 use crate::dims::{Mat, StateAlloc, StateDim};
 use crate::error::{Result, SdreError};
 use nalgebra::{DefaultAllocator, OVector, U1};
@@ -275,11 +275,7 @@ where
         // explicit inverse costs accuracy on ill-conditioned problems (CAREX
         // 10 with eps = 1e-7 lost two digits).
         if umin / umax > 1e-6 {
-            w.t2.as_mut_slice().fill(0.0);
-            for i in 0..n {
-                w.t2[(i, i)] = 1.0;
-            }
-            lu_solve(w.w.as_slice(), piv, w.t2.as_mut_slice(), n, n);
+            lu_inverse(w.w.as_slice(), piv, w.t2.as_mut_slice(), n);
             gemm(
                 w.x1.as_mut_slice(),
                 0.0,

@@ -285,7 +285,7 @@ where
         let report = self.verify(
             p,
             &K,
-            out.residual,
+            None,
             0.0,
             CareMethod::Sda,
             iters,
@@ -313,7 +313,7 @@ where
         )?;
         let asym = asymmetry(&K);
         symmetrize(&mut K);
-        let (mut r, _) = care_residual_into(
+        let (r, scale) = care_residual_into(
             &p.A,
             &p.S,
             &p.Q,
@@ -322,10 +322,12 @@ where
             &mut self.nk.t1,
             &mut self.nk.t2,
         );
+        // The residual (and `nk.res`, `nk.t1`) of the K to verify.
+        let mut known = Some((r, scale));
         let mut refine = 0;
         if r > st.newton_tol && st.refine_steps > 0 {
             let mut Kr = K.clone();
-            if let Ok(out) = newton_kleinman(
+            let out = newton_kleinman(
                 &p.A,
                 &p.S,
                 &p.Q,
@@ -334,41 +336,60 @@ where
                 st.newton_tol,
                 f64::INFINITY,
                 &mut self.nk,
-            ) {
+            );
+            // The refinement overwrote nk's matrices, whatever its outcome.
+            known = None;
+            if let Ok(out) = out {
                 if out.residual < r {
                     K = Kr;
-                    r = out.residual;
+                    known = out.current.map(|scale| (out.residual, scale));
                     refine = out.iterations;
                 }
             }
         }
-        let report = self.verify(p, &K, r, asym, CareMethod::Sda, iters, refine, Some(gamma))?;
+        let report = self.verify(
+            p,
+            &K,
+            known,
+            asym,
+            CareMethod::Sda,
+            iters,
+            refine,
+            Some(gamma),
+        )?;
         self.K.copy_from(&K);
         self.warm = true;
         Ok(CareSolution { K, report })
     }
 
+    /// Checks `K`: residual, symmetry, Hurwitz certificate. `known` is the
+    /// `(residual, scale)` of `K` when `nk.res` and `nk.t1` already hold its
+    /// residual matrix and `K S K` (the last Newton-Kleinman step computed
+    /// them), else they are computed here.
     #[allow(clippy::too_many_arguments)]
     fn verify(
         &mut self,
         p: &RiccatiProblem<D>,
         K: &Mat<D>,
-        _r: f64,
+        known: Option<(f64, f64)>,
         asym: f64,
         method: CareMethod,
         iterations: usize,
         refinement_steps: usize,
         gamma: Option<f64>,
     ) -> Result<CareReport> {
-        let (residual, scale) = care_residual_into(
-            &p.A,
-            &p.S,
-            &p.Q,
-            K,
-            &mut self.nk.res,
-            &mut self.nk.t1,
-            &mut self.nk.t2,
-        );
+        let (residual, scale) = match known {
+            Some(k) => k,
+            None => care_residual_into(
+                &p.A,
+                &p.S,
+                &p.Q,
+                K,
+                &mut self.nk.res,
+                &mut self.nk.t1,
+                &mut self.nk.t2,
+            ),
+        };
         if residual.is_nan() || residual > self.settings.residual_tol {
             return Err(SdreError::ResidualTooLarge {
                 residual,
@@ -463,7 +484,7 @@ where
             .verify(
                 p,
                 &K,
-                out.residual,
+                out.current.map(|scale| (out.residual, scale)),
                 0.0,
                 CareMethod::NewtonKleinman,
                 out.iterations,
