@@ -28,10 +28,10 @@
 
 #![allow(non_snake_case)]
 
-use crate::dense::{fro, gemm, Op};
+use crate::dense::{cholesky_in_place, fro, gemm, Op};
 use crate::dims::{Mat, StateAlloc, StateDim};
 use crate::error::{Result, SdreError};
-use nalgebra::{Cholesky, Complex, DMatrix, DefaultAllocator, Dim, Matrix, Storage};
+use nalgebra::{Complex, DMatrix, DefaultAllocator, Dim, Matrix, Storage};
 
 /// Relative tolerance for the symmetry pre-check of Q, R, S and F:
 /// `max |M - M'| <= SYMMETRY_TOL * max |M|`. Rounding in a product such as
@@ -103,11 +103,23 @@ pub fn asymmetry<R: Dim, S: Storage<f64, R, R>>(m: &Matrix<f64, R, R, S>) -> f64
     }
 }
 
+/// True when `m` equals its transpose exactly (stops at the first
+/// mismatch; the cheap test behind the symmetric fast paths).
+pub(crate) fn is_exactly_symmetric<R: Dim, S: Storage<f64, R, R>>(
+    m: &Matrix<f64, R, R, S>,
+) -> bool {
+    let n = m.nrows();
+    m.ncols() == n && (0..n).all(|j| (0..j).all(|i| m[(i, j)] == m[(j, i)]))
+}
+
 /// Symmetry check against [`SYMMETRY_TOL`].
 pub(crate) fn check_symmetric<R: Dim, S: Storage<f64, R, R>>(
     name: &'static str,
     m: &Matrix<f64, R, R, S>,
 ) -> Result<()> {
+    if is_exactly_symmetric(m) {
+        return Ok(());
+    }
     let a = asymmetry(m);
     if a > SYMMETRY_TOL {
         return Err(SdreError::NotSymmetric { name, asymmetry: a });
@@ -128,11 +140,21 @@ where
         return true;
     }
     let delta = 1e-12 * (n as f64) * amax;
-    let mut shifted = m.clone();
+    // On the stack for the control loop's sizes (this check runs whenever
+    // a problem's S or Q is set); a heap copy otherwise.
+    let mut stack = [0.0f64; 144];
+    let mut heap = Vec::new();
+    let shifted: &mut [f64] = if n * n <= stack.len() {
+        &mut stack[..n * n]
+    } else {
+        heap.resize(n * n, 0.0);
+        &mut heap
+    };
+    shifted.copy_from_slice(m.as_slice());
     for i in 0..n {
-        shifted[(i, i)] += delta;
+        shifted[i * n + i] += delta;
     }
-    Cholesky::new(shifted).is_some()
+    cholesky_in_place(shifted, n)
 }
 
 /// Relative CARE residual (see the module docs) of `K`; the residual matrix
@@ -339,6 +361,7 @@ where
 /// Prove `A_cl = A - S K` Hurwitz: first by the Lyapunov certificate (module
 /// docs) with the residual matrix `res`, else from eigenvalues.
 /// `ksk` must hold `K S K`. `scale` is the residual scale (to size the margin).
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn certify_hurwitz<D: StateDim>(
     A: &Mat<D>,
     S: &Mat<D>,
@@ -347,19 +370,23 @@ pub(crate) fn certify_hurwitz<D: StateDim>(
     ksk: &Mat<D>,
     res: &Mat<D>,
     scale: f64,
+    scratch: &mut Mat<D>,
 ) -> Result<StabilityCertificate>
 where
     DefaultAllocator: StateAlloc<D>,
 {
     let n = A.nrows();
-    if Cholesky::new(K.clone()).is_some() {
-        let mut m = Q + ksk - res;
+    scratch.copy_from(K);
+    if cholesky_in_place(scratch.as_mut_slice(), n) {
         // Margin covering the rounding in the computed residual matrix.
         let margin = 64.0 * f64::EPSILON * scale;
-        for i in 0..n {
-            m[(i, i)] -= margin;
+        for j in 0..n {
+            for i in 0..n {
+                scratch[(i, j)] = Q[(i, j)] + ksk[(i, j)] - res[(i, j)];
+            }
+            scratch[(j, j)] -= margin;
         }
-        if Cholesky::new(m).is_some() {
+        if cholesky_in_place(scratch.as_mut_slice(), n) {
             return Ok(StabilityCertificate::Lyapunov);
         }
     }

@@ -174,6 +174,32 @@ fn gemm_fixed<const N: usize, const NN: usize>(
     }
 }
 
+/// In-place Cholesky factorisation of the symmetric column-major `n x n`
+/// slice `a` (lower triangle read and overwritten): `true` when `a` is
+/// positive definite, i.e. every pivot is positive and finite. The
+/// allocation-free positive-definiteness test of the Hurwitz certificate.
+pub(crate) fn cholesky_in_place(a: &mut [f64], n: usize) -> bool {
+    for j in 0..n {
+        let mut d = a[j * n + j];
+        for k in 0..j {
+            d -= a[k * n + j] * a[k * n + j];
+        }
+        if !(d > 0.0 && d.is_finite()) {
+            return false;
+        }
+        let l = d.sqrt();
+        a[j * n + j] = l;
+        for i in j + 1..n {
+            let mut v = a[j * n + i];
+            for k in 0..j {
+                v -= a[k * n + i] * a[k * n + j];
+            }
+            a[j * n + i] = v / l;
+        }
+    }
+    true
+}
+
 /// `out = op(a) op(b)` on nalgebra matrices.
 pub(crate) fn mul<D: StateDim>(out: &mut Mat<D>, a: &Mat<D>, ta: Op, b: &Mat<D>, tb: Op)
 where

@@ -68,6 +68,18 @@ fn prod(qt: bool, c: &mut [f64], a: &[f64], b: &[f64], n: usize) {
         gemm(c, 0.0, 1.0, a, Op::N, b, Op::N, n);
         return;
     }
+    // At the Scout's sizes the fixed-size dense kernel beats the structured
+    // loop (at n = 6 by about three times); the entries below the
+    // subdiagonal come out exactly zero (each term has a structural zero
+    // factor, and consecutive subdiagonals are never both non-zero).
+    match n {
+        12 | 6 => gemm(c, 0.0, 1.0, a, Op::N, b, Op::N, n),
+        _ => qt_prod(c, a, b, n),
+    }
+}
+
+#[inline(always)]
+fn qt_prod(c: &mut [f64], a: &[f64], b: &[f64], n: usize) {
     let nn = n * n;
     let (c, a, b) = (&mut c[..nn], &a[..nn], &b[..nn]);
     for j in 0..n {
@@ -432,7 +444,7 @@ mod tests {
             .q();
         cases.push(q.transpose() * m * &q);
         for a in cases {
-            let lyap = LyapunovSolver::new(&a).unwrap();
+            let mut lyap = LyapunovSolver::new(&a).unwrap();
             let (u, t, d, di) = lyap.balanced_schur();
             let mut w = Expm::<nalgebra::Dyn>::new(n);
             for scale in [1e-4, 1e-2, 1.0, 6.0] {
@@ -446,7 +458,7 @@ mod tests {
         }
         // Fixed size, stack storage.
         let a = SMatrix::<f64, 3, 3>::new(-1.0, 2.0, 0.0, -2.0, -1.0, 0.5, 0.0, 0.0, -3.0);
-        let lyap = LyapunovSolver::new(&a).unwrap();
+        let mut lyap = LyapunovSolver::new(&a).unwrap();
         let (u, t, d, di) = lyap.balanced_schur();
         let mut w = Expm::<nalgebra::U3>::new(3);
         let mut full = a;

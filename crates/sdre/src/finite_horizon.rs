@@ -31,7 +31,9 @@
 
 #![allow(non_snake_case)]
 
+use crate::checks::StabilityCertificate;
 use crate::checks::{check_finite, check_shape, check_symmetric};
+use crate::decoupling::Partition;
 use crate::dense::{gemm, invert, symmetrize, Op};
 use crate::dims::{Mat, StateAlloc, StateDim};
 use crate::error::{Result, SdreError};
@@ -39,8 +41,8 @@ use crate::expm::Expm;
 use crate::lyapunov::LyapunovSolver;
 use crate::problem::RiccatiProblem;
 use crate::smith::smith_lyapunov;
-use crate::workspace::{CareReport, CareSolver, Settings};
-use nalgebra::{DefaultAllocator, OVector, U1};
+use crate::workspace::{combine, finish_split, CareReport, CareSolver, Settings, Start};
+use nalgebra::{DMatrix, DefaultAllocator, Dyn, OVector, U1};
 
 /// Finite-horizon gain at one `(x, t)`: eqs. (5), (8)-(12).
 #[derive(Clone, Debug)]
@@ -75,9 +77,75 @@ where
     w: Mat<D>,
     t1: Mat<D>,
     t2: Mat<D>,
+    /// `K(x, t)` and `K_dot` of the last gain.
+    k: Mat<D>,
+    kdot: Mat<D>,
     piv: OVector<usize, D>,
     /// Smallest accepted reciprocal condition of the inner matrix (default 1e-12).
     pub min_rcond: f64,
+    split: Option<Split>,
+    decouple: bool,
+}
+
+/// Finite-horizon workspaces of the independent subsystems (`decoupling.rs`):
+/// with `A`, `S`, `Q` and `F` block diagonal after a permutation, eqs.
+/// (8)-(12) hold block by block (`A_cl`, `E`, `Y`, `W` and the inner matrix
+/// are then block diagonal too).
+#[derive(Clone, Debug)]
+struct Split {
+    part: Partition,
+    pool: Vec<Sub>,
+    active: Vec<usize>,
+}
+
+#[derive(Clone, Debug)]
+struct Sub {
+    fh: FiniteHorizon<Dyn>,
+    p: RiccatiProblem<Dyn>,
+    f: DMatrix<f64>,
+    guess: DMatrix<f64>,
+}
+
+impl Split {
+    fn new(n: usize) -> Self {
+        Self {
+            part: Partition::new(n),
+            pool: Vec::new(),
+            active: Vec::with_capacity(n),
+        }
+    }
+
+    /// One pool workspace per subsystem (creating workspaces for new sizes).
+    fn assign(&mut self, settings: Settings, min_rcond: f64) -> Result<()> {
+        self.active.clear();
+        for c in 0..self.part.count() {
+            let k = self.part.states(c).len();
+            let free = (0..self.pool.len())
+                .find(|i| self.pool[*i].f.nrows() == k && !self.active.contains(i));
+            let i = match free {
+                Some(i) => i,
+                None => {
+                    let mut fh = FiniteHorizon::<Dyn>::new(k, settings)?;
+                    // A subsystem does not split again (its A, S, Q, F
+                    // form one component).
+                    fh.decouple = false;
+                    fh.split = None;
+                    fh.care.no_decoupling();
+                    let z = DMatrix::zeros(k, k);
+                    self.pool.push(Sub {
+                        fh,
+                        p: RiccatiProblem::from_s(&z, &z, &z)?,
+                        f: z.clone(),
+                        guess: z,
+                    });
+                    self.pool.len() - 1
+                }
+            };
+            self.pool[i].fh.min_rcond = min_rcond;
+            self.active.push(i);
+        }
+        Ok(())
+    }
 }
 
 impl<D: StateDim> FiniteHorizon<D>
@@ -89,22 +157,22 @@ where
         let care = CareSolver::new(n, settings)?;
         let d = D::from_usize(n);
         let z = Mat::<D>::zeros_generic(d, d);
-        let mut stable = z.clone();
-        for i in 0..n {
-            stable[(i, i)] = -1.0;
-        }
         Ok(Self {
             care,
-            lyap: LyapunovSolver::new(&stable)?,
+            lyap: LyapunovSolver::placeholder(n)?,
             expm: Expm::new(n),
             acl: z.clone(),
             e: z.clone(),
             y: z.clone(),
             w: z.clone(),
             t1: z.clone(),
-            t2: z,
+            t2: z.clone(),
+            k: z.clone(),
+            kdot: z,
             piv: OVector::from_element_generic(d, U1, 0),
             min_rcond: 1e-12,
+            split: Some(Split::new(n)),
+            decouple: true,
         })
     }
 
@@ -126,6 +194,10 @@ where
 
     /// As [`Self::gain`], with `K_ss` warm-started from a predicted CARE
     /// solution (see [`CareSolver::solve_predicted`]) when one is given.
+    ///
+    /// A problem whose `A`, `S`, `Q` and `F` split into independent
+    /// subsystems is solved per subsystem (as [`CareSolver`] does); then
+    /// `inner_rcond` is the smallest of the subsystems'.
     pub fn gain_predicted(
         &mut self,
         p: &RiccatiProblem<D>,
@@ -133,6 +205,25 @@ where
         tau: f64,
         guess: Option<&Mat<D>>,
     ) -> Result<FiniteHorizonGain<D>> {
+        let (inner_rcond, care) = self.run(p, F, tau, guess)?;
+        Ok(FiniteHorizonGain {
+            K: self.k.clone(),
+            K_dot: self.kdot.clone(),
+            K_ss: self.care.K.clone(),
+            inner_rcond,
+            care,
+        })
+    }
+
+    /// The gain into `self.k`, `self.kdot` (and `K_ss` into the CARE
+    /// solver's warm state): the inner rcond and the CARE report.
+    fn run(
+        &mut self,
+        p: &RiccatiProblem<D>,
+        F: &Mat<D>,
+        tau: f64,
+        guess: Option<&Mat<D>>,
+    ) -> Result<(f64, CareReport)> {
         let n = p.n();
         check_shape("F", F, n, n)?;
         check_finite("F", F)?;
@@ -140,11 +231,103 @@ where
         if !(tau.is_finite() && tau >= 0.0) {
             return Err(SdreError::InvalidTimeToGo { tau });
         }
-        let sol = match guess {
-            Some(g) => self.care.solve_predicted(p, g)?,
-            None => self.care.solve(p)?,
+        if let Some(g) = guess {
+            check_shape("guess", g, n, n)?;
+        }
+        if self.decouple && n > 1 {
+            let (settings, min_rcond) = (*self.care.settings(), self.min_rcond);
+            let split = self.split.get_or_insert_with(|| Split::new(n));
+            let changed =
+                split
+                    .part
+                    .update(&[p.A.as_slice(), p.S.as_slice(), p.Q.as_slice(), F.as_slice()]);
+            if split.part.count() > 1 {
+                if changed || split.active.is_empty() {
+                    split.assign(settings, min_rcond)?;
+                }
+                return self.run_split(p, F, tau, guess);
+            }
+        }
+        let report = match guess {
+            Some(g) => self.care.run(p, Start::Predicted(g))?,
+            None => self.care.run(p, Start::Last)?,
         };
-        let K_ss = sol.K;
+        let rcond = self.dense(p, F, tau)?;
+        Ok((rcond, report))
+    }
+
+    /// Each subsystem by its own workspace, from the matching blocks of the
+    /// CARE solver's warm state and of the guess; the results assembled.
+    fn run_split(
+        &mut self,
+        p: &RiccatiProblem<D>,
+        F: &Mat<D>,
+        tau: f64,
+        guess: Option<&Mat<D>>,
+    ) -> Result<(f64, CareReport)> {
+        let Some(split) = self.split.as_mut() else {
+            return Err(SdreError::InvalidSetting {
+                name: "decoupling",
+                reason: "internal: no split state",
+            });
+        };
+        let count = split.part.count();
+        let (mut all, mut lyapunov, mut rcond) = (None, 0, f64::INFINITY);
+        for c in 0..count {
+            let sub = &mut split.pool[split.active[c]];
+            let part = &split.part;
+            part.gather(c, p.A.as_slice(), sub.p.A.as_mut_slice());
+            part.gather(c, p.S.as_slice(), sub.p.S.as_mut_slice());
+            part.gather(c, p.Q.as_slice(), sub.p.Q.as_mut_slice());
+            part.gather(c, F.as_slice(), sub.f.as_mut_slice());
+            sub.fh.care.warm = self.care.warm;
+            if self.care.warm {
+                part.gather(c, self.care.K.as_slice(), sub.fh.care.K.as_mut_slice());
+            }
+            if let Some(g) = guess {
+                part.gather(c, g.as_slice(), sub.guess.as_mut_slice());
+            }
+            let g = guess.map(|_| &sub.guess);
+            let (rc, r) = sub.fh.run(&sub.p, &sub.f, tau, g)?;
+            rcond = rcond.min(rc);
+            if r.stability == StabilityCertificate::Lyapunov {
+                lyapunov += 1;
+            }
+            all = Some(combine(all, r));
+        }
+        let Some(report) = all else {
+            return Err(SdreError::InvalidSetting {
+                name: "decoupling",
+                reason: "internal: no subsystem",
+            });
+        };
+        for ((k, kd), ks) in self
+            .k
+            .iter_mut()
+            .zip(self.kdot.iter_mut())
+            .zip(self.care.K.iter_mut())
+        {
+            *k = 0.0;
+            *kd = 0.0;
+            *ks = 0.0;
+        }
+        for c in 0..count {
+            let fh = &split.pool[split.active[c]].fh;
+            let part = &split.part;
+            part.scatter(c, fh.k.as_slice(), self.k.as_mut_slice());
+            part.scatter(c, fh.kdot.as_slice(), self.kdot.as_mut_slice());
+            part.scatter(c, fh.care.K.as_slice(), self.care.K.as_mut_slice());
+        }
+        self.care.warm = true;
+        let report = finish_split(report, count, lyapunov, p, &self.care.K)?;
+        Ok((rcond, report))
+    }
+
+    /// Eqs. (8)-(12) and (5) for the whole problem, from `K_ss` in the CARE
+    /// solver: `K` into `self.k`, `K_dot` into `self.kdot`; the inner rcond.
+    fn dense(&mut self, p: &RiccatiProblem<D>, F: &Mat<D>, tau: f64) -> Result<f64> {
+        let n = p.n();
+        let K_ss = &self.care.K;
         // A_cl = A - S K_ss (eq. 8)
         self.acl.copy_from(&p.A);
         gemm(
@@ -210,7 +393,7 @@ where
         symmetrize(&mut self.w);
         // Delta = F - K_ss (into t2); inner = I + Delta W (into t1)
         self.t2.copy_from(F);
-        self.t2 -= &K_ss;
+        self.t2 -= K_ss;
         symmetrize(&mut self.t2);
         gemm(
             self.t1.as_mut_slice(),
@@ -266,11 +449,12 @@ where
             Op::N,
             n,
         );
-        let mut K = K_ss.clone();
-        K += &self.t1;
-        symmetrize(&mut K);
+        let K_ss = &self.care.K;
+        self.k.copy_from(K_ss);
+        self.k += &self.t1;
+        symmetrize(&mut self.k);
+        let K = &self.k;
         // K_dot = -(A'K + K A - K S K + Q) (eq. 5)
-        let mut K_dot = K.clone();
         gemm(
             self.t2.as_mut_slice(),
             0.0,
@@ -303,20 +487,14 @@ where
         );
         for j in 0..n {
             for i in 0..n {
-                K_dot[(i, j)] =
+                self.kdot[(i, j)] =
                     -(self.t2[(i, j)] + self.t2[(j, i)] - self.t1[(i, j)] + p.Q[(i, j)]);
             }
         }
-        symmetrize(&mut K_dot);
-        if !K.iter().all(|x| x.is_finite()) || !K_dot.iter().all(|x| x.is_finite()) {
+        symmetrize(&mut self.kdot);
+        if !self.k.iter().all(|x| x.is_finite()) || !self.kdot.iter().all(|x| x.is_finite()) {
             return Err(SdreError::NonFinite { name: "K(x, t)" });
         }
-        Ok(FiniteHorizonGain {
-            K,
-            K_dot,
-            K_ss,
-            inner_rcond: rcond,
-            care: sol.report,
-        })
+        Ok(rcond)
     }
 }

@@ -82,6 +82,7 @@
 #![allow(non_snake_case)]
 
 pub mod checks;
+mod decoupling;
 mod dense;
 pub mod dims;
 pub mod error;

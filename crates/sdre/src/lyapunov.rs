@@ -16,11 +16,12 @@
 #![allow(non_snake_case)]
 
 use crate::checks::{check_finite, check_shape, max_real_part_schur, schur};
+use crate::decoupling::Partition;
 use crate::dense::{mul, symmetrize, Op};
 use crate::dims::{Mat, StateAlloc, StateDim};
 use crate::error::{Result, SdreError};
 use nalgebra::allocator::Allocator;
-use nalgebra::{DefaultAllocator, OMatrix, OVector, U1};
+use nalgebra::{DMatrix, DefaultAllocator, Dyn, OMatrix, OVector, U1};
 
 /// Diagonal block starts and sizes of an upper quasi-triangular `p x p` slice.
 fn blocks(t: &[f64], p: usize, out: &mut [(usize, usize)]) -> usize {
@@ -318,6 +319,69 @@ where
     dinv: OVector<f64, D>,
     b1: OVector<(usize, usize), D>,
     b2: OVector<(usize, usize), D>,
+    /// Independent subsystems of `A` (`decoupling.rs`), when it has more
+    /// than one and `decouple` is set.
+    split: Option<Split>,
+    decouple: bool,
+    /// `U`, `T`, `d`, `dinv` hold the whole factorisation (assembled lazily
+    /// from the components' after a split factorisation).
+    assembled: bool,
+    /// `Tr` matches `T`.
+    tr_valid: bool,
+}
+
+/// Per-component factorisations of a block-diagonal (after permutation) `A`.
+#[derive(Clone, Debug)]
+struct Split {
+    part: Partition,
+    /// Solvers by component size, reused when the partition changes.
+    pool: Vec<Sub>,
+    /// Pool index of each component.
+    active: Vec<usize>,
+}
+
+#[derive(Clone, Debug)]
+struct Sub {
+    solver: LyapunovSolver<Dyn>,
+    c: DMatrix<f64>,
+    x: DMatrix<f64>,
+}
+
+impl Split {
+    fn new(n: usize) -> Self {
+        Self {
+            part: Partition::new(n),
+            pool: Vec::new(),
+            active: Vec::with_capacity(n),
+        }
+    }
+
+    /// Point `active` at one pool solver per component (sizes must match),
+    /// creating solvers for sizes not seen before (the only allocation).
+    fn assign(&mut self) -> Result<()> {
+        self.active.clear();
+        for c in 0..self.part.count() {
+            let k = self.part.states(c).len();
+            let free = (0..self.pool.len())
+                .find(|i| self.pool[*i].c.nrows() == k && !self.active.contains(i));
+            let i = match free {
+                Some(i) => i,
+                None => {
+                    let mut stable = DMatrix::zeros(k, k);
+                    stable.fill_diagonal(-1.0);
+                    let solver = LyapunovSolver::with_decoupling(&stable, false)?;
+                    self.pool.push(Sub {
+                        solver,
+                        c: stable.clone(),
+                        x: stable,
+                    });
+                    self.pool.len() - 1
+                }
+            };
+            self.active.push(i);
+        }
+        Ok(())
+    }
 }
 
 impl<D: StateDim> LyapunovSolver<D>
@@ -326,47 +390,142 @@ where
 {
     /// Factor `A` (real Schur form).
     pub fn new(A: &Mat<D>) -> Result<Self> {
+        Self::with_decoupling(A, true)
+    }
+
+    /// A solver holding the factorisation of `-I` (`n x n`) that splits the
+    /// matrices it is later re-factored for: the workspace form.
+    pub(crate) fn placeholder(n: usize) -> Result<Self> {
+        let d = D::from_usize(n);
+        let mut stable = Mat::<D>::zeros_generic(d, d);
+        for i in 0..n {
+            stable[(i, i)] = -1.0;
+        }
+        let mut s = Self::with_decoupling(&stable, false)?;
+        s.decouple = true;
+        s.split = Some(Split::new(n));
+        Ok(s)
+    }
+
+    fn with_decoupling(A: &Mat<D>, decouple: bool) -> Result<Self> {
         let n = A.nrows();
         check_shape("A", A, n, n)?;
-        check_finite("A", A)?;
-        let mut Ab = A.clone();
-        let mut d = OVector::from_element_generic(A.shape_generic().0, U1, 1.0);
-        balance(&mut Ab, &mut d);
-        let (U, T) = schur(Ab, "A (Lyapunov)")?;
+        let g = A.shape_generic().0;
         let mut s = Self {
-            Tr: T.clone(),
-            tmp: T.clone(),
-            yt: T.clone(),
-            U,
-            T,
-            dinv: d.map(|x| 1.0 / x),
-            d,
-            b1: OVector::from_element_generic(A.shape_generic().0, U1, (0, 0)),
-            b2: OVector::from_element_generic(A.shape_generic().0, U1, (0, 0)),
+            U: A.clone(),
+            T: A.clone(),
+            Tr: A.clone(),
+            tmp: A.clone(),
+            yt: A.clone(),
+            dinv: OVector::from_element_generic(g, U1, 1.0),
+            d: OVector::from_element_generic(g, U1, 1.0),
+            b1: OVector::from_element_generic(g, U1, (0, 0)),
+            b2: OVector::from_element_generic(g, U1, (0, 0)),
+            split: None,
+            decouple,
+            assembled: false,
+            tr_valid: false,
         };
-        s.fill_reversed();
+        if decouple {
+            s.split = Some(Split::new(n));
+        }
+        s.refactor(A)?;
         Ok(s)
     }
 
     /// Re-factor for a new matrix of the same size, reusing the storage
-    /// (allocation-free for fixed sizes).
+    /// (allocation-free, except the first time `A` splits into components
+    /// of sizes not met before).
+    ///
+    /// When `A` is block diagonal after a permutation of the states
+    /// (independent subsystems, `decoupling.rs`), each block is factored on
+    /// its own and the Schur form is assembled from the blocks'.
     pub fn refactor(&mut self, A: &Mat<D>) -> Result<()> {
         let n = self.U.nrows();
         check_shape("A", A, n, n)?;
         check_finite("A", A)?;
-        let mut Ab = A.clone();
-        balance(&mut Ab, &mut self.d);
+        if self.decouple && n > 1 {
+            let split = self.split.get_or_insert_with(|| Split::new(n));
+            let changed = split.part.update(&[A.as_slice()]);
+            if split.part.count() > 1 {
+                if changed || split.active.is_empty() {
+                    split.assign()?;
+                }
+                return self.refactor_split(A);
+            }
+        }
+        self.tmp.copy_from(A);
+        balance(&mut self.tmp, &mut self.d);
         for (v, d) in self.dinv.iter_mut().zip(self.d.iter()) {
             *v = 1.0 / d;
         }
-        let (U, T) = schur(Ab, "A (Lyapunov)")?;
-        self.U = U;
-        self.T = T;
-        self.fill_reversed();
+        self.T.copy_from(&self.tmp);
+        self.assembled = false;
+        self.tr_valid = false;
+        if !crate::schur::real_schur(self.T.as_mut_slice(), self.U.as_mut_slice(), n) {
+            // Rare: the retries of `checks::schur` (allocating).
+            let (U, T) = schur(self.tmp.clone(), "A (Lyapunov)")?;
+            self.U = U;
+            self.T = T;
+        }
+        self.assembled = true;
         Ok(())
     }
 
+    /// Factor each component of `A`; the whole factorisation is assembled
+    /// only when asked for ([`Self::assemble`]).
+    fn refactor_split(&mut self, A: &Mat<D>) -> Result<()> {
+        let Some(split) = self.split.as_mut() else {
+            return Ok(());
+        };
+        self.assembled = false;
+        self.tr_valid = false;
+        for c in 0..split.part.count() {
+            let sub = &mut split.pool[split.active[c]];
+            split.part.gather(c, A.as_slice(), sub.c.as_mut_slice());
+            sub.solver.refactor(&sub.c)?;
+        }
+        Ok(())
+    }
+
+    /// Assemble `U = P' diag(U_c)`, `T = diag(T_c)` and the balancing from
+    /// the components' factorisations (`A = (D U) T (D U)^-1` holds for the
+    /// whole matrix because it holds for every block).
+    fn assemble(&mut self) {
+        if self.assembled {
+            return;
+        }
+        self.assembled = true;
+        let Some(split) = self.split.as_ref() else {
+            return;
+        };
+        // (Assignment loops: nalgebra's `fill` is slow on fixed sizes.)
+        for (u, t) in self.U.iter_mut().zip(self.T.iter_mut()) {
+            *u = 0.0;
+            *t = 0.0;
+        }
+        let mut off = 0;
+        for c in 0..split.part.count() {
+            let sub = &split.pool[split.active[c]];
+            let states = split.part.states(c);
+            let k = states.len();
+            let (u, t) = (&sub.solver.U, &sub.solver.T);
+            for j in 0..k {
+                for (i, &si) in states.iter().enumerate() {
+                    self.U[(si, off + j)] = u[(i, j)];
+                    self.T[(off + i, off + j)] = t[(i, j)];
+                }
+            }
+            for (i, &si) in states.iter().enumerate() {
+                self.d[si] = sub.solver.d[i];
+                self.dinv[si] = sub.solver.dinv[i];
+            }
+            off += k;
+        }
+    }
+
     fn fill_reversed(&mut self) {
+        self.tr_valid = true;
         let n = self.T.nrows();
         for j in 0..n {
             for i in 0..n {
@@ -377,18 +536,29 @@ where
 
     /// Largest real part of the eigenvalues of the factored matrix (free from the Schur form).
     pub fn max_real_part(&self) -> f64 {
-        max_real_part_schur(&self.T)
+        match self.split.as_ref() {
+            Some(split) if !self.assembled && split.part.count() > 1 => (0..split.part.count())
+                .map(|c| split.pool[split.active[c]].solver.max_real_part())
+                .fold(f64::NEG_INFINITY, f64::max),
+            _ => max_real_part_schur(&self.T),
+        }
     }
 
-    /// The Schur vectors `U` and quasi-triangular `T` with `A = U T U'`.
-    pub fn schur(&self) -> (&Mat<D>, &Mat<D>) {
+    /// The Schur vectors `U` and quasi-triangular `T` with `Ab = U T U'`,
+    /// `Ab = D^-1 A D` the balanced matrix (assembled from the components'
+    /// factorisations after a split one).
+    pub fn schur(&mut self) -> (&Mat<D>, &Mat<D>) {
+        self.assemble();
         (&self.U, &self.T)
     }
 
     /// The balanced factorisation `A = (D U) T (D U)^-1`: `U`, `T` and the
     /// diagonals of `D` and `D^-1` (powers of 2).
     #[allow(clippy::type_complexity)]
-    pub(crate) fn balanced_schur(&self) -> (&Mat<D>, &Mat<D>, &OVector<f64, D>, &OVector<f64, D>) {
+    pub(crate) fn balanced_schur(
+        &mut self,
+    ) -> (&Mat<D>, &Mat<D>, &OVector<f64, D>, &OVector<f64, D>) {
+        self.assemble();
         (&self.U, &self.T, &self.d, &self.dinv)
     }
 
@@ -422,7 +592,25 @@ where
         check_shape("C", C, n, n)?;
         check_shape("X", X, n, n)?;
         check_finite("C", C)?;
-        let sym = crate::checks::asymmetry(C) == 0.0;
+        // Decoupled A and a right-hand side with the same blocks: solve
+        // block by block (the solution has the blocks' structure).
+        if let Some(split) = self.split.as_mut() {
+            if split.part.count() > 1 && split.part.is_block_diagonal(C.as_slice()) {
+                X.iter_mut().for_each(|x| *x = 0.0);
+                for c in 0..split.part.count() {
+                    let sub = &mut split.pool[split.active[c]];
+                    split.part.gather(c, C.as_slice(), sub.c.as_mut_slice());
+                    sub.solver.solve_impl(&sub.c, &mut sub.x, transposed)?;
+                    split.part.scatter(c, sub.x.as_slice(), X.as_mut_slice());
+                }
+                return Ok(());
+            }
+        }
+        self.assemble();
+        if transposed && !self.tr_valid {
+            self.fill_reversed();
+        }
+        let sym = crate::checks::is_exactly_symmetric(C);
         // Balanced right-hand side: D C D (A'X + XA = C) or D^-1 C D^-1 (A X + X A' = C).
         let (pre, post) = if transposed {
             (self.dinv.as_slice(), self.d.as_slice())

@@ -57,7 +57,7 @@ where
             stable[(i, i)] = -1.0;
         }
         Ok(Self {
-            lyap: LyapunovSolver::new(&stable)?,
+            lyap: LyapunovSolver::placeholder(n)?,
             acl: z.clone(),
             c: z.clone(),
             kn: z.clone(),

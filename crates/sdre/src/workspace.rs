@@ -8,15 +8,17 @@
 #![allow(non_snake_case)]
 
 use crate::checks::{
-    asymmetry, care_residual_into, certify_hurwitz, diagnose, StabilityCertificate,
+    asymmetry, care_residual_into, certify_hurwitz, diagnose, max_real_eigenvalue,
+    StabilityCertificate,
 };
+use crate::decoupling::Partition;
 use crate::dense::symmetrize;
 use crate::dims::{InputAlloc, Mat, StateAlloc, StateDim};
 use crate::error::{Result, SdreError};
 use crate::newton_kleinman::{newton_kleinman, NkWork};
 use crate::problem::RiccatiProblem;
 use crate::sda::{estimate_gamma, sda, SdaWork};
-use nalgebra::{DefaultAllocator, Dim, OMatrix};
+use nalgebra::{DMatrix, DefaultAllocator, Dim, Dyn, OMatrix};
 
 /// Tolerances and iteration limits of the CARE solvers.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -122,6 +124,13 @@ pub enum CareMethod {
 }
 
 /// What a CARE solve did and how its answer was checked.
+///
+/// For a problem solved as independent subsystems (`subsystems > 1`, see
+/// [`CareSolver`]) the figures are the worst over the subsystems: the
+/// largest iteration counts, residual, asymmetry and shift, `Sda` if any
+/// subsystem was solved cold, `fell_back` if any fell back. The largest
+/// subsystem residual bounds the whole problem's relative residual (the
+/// Frobenius norms of block-diagonal matrices add in squares).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CareReport {
     /// Method of the returned solution.
@@ -140,6 +149,8 @@ pub struct CareReport {
     pub fell_back: bool,
     /// The SDA shift used (cold solves).
     pub gamma: Option<f64>,
+    /// Independent subsystems the problem was solved as (1: solved whole).
+    pub subsystems: usize,
 }
 
 /// A verified stabilising CARE solution.
@@ -155,6 +166,15 @@ where
 }
 
 /// CARE solver with its scratch and warm-start state (eq. 6).
+///
+/// # Independent subsystems
+/// When `A`, `S` and `Q` are block diagonal after a permutation of the
+/// states (the Scout's two arms), each block is solved by its own solver
+/// and `K` is assembled from the blocks' solutions: the exact stabilising
+/// solution at a quarter of the cost for two equal halves
+/// (`decoupling.rs`). The split is found afresh at every call (one pass
+/// over the three matrices); the first call that meets subsystems of a
+/// size not seen before allocates their solvers, later calls do not.
 #[derive(Clone, Debug)]
 pub struct CareSolver<D: StateDim>
 where
@@ -164,8 +184,86 @@ where
     n: usize,
     sda: SdaWork<D>,
     pub(crate) nk: NkWork<D>,
-    K: Mat<D>,
-    warm: bool,
+    pub(crate) K: Mat<D>,
+    pub(crate) warm: bool,
+    /// Scratch: the iterate, and the refined iterate / certificate matrix.
+    kw: Mat<D>,
+    kr: Mat<D>,
+    split: Option<Split>,
+    decouple: bool,
+}
+
+/// How a solve starts.
+#[derive(Clone, Copy)]
+pub(crate) enum Start<'a, D: StateDim>
+where
+    DefaultAllocator: StateAlloc<D>,
+{
+    /// SDA, no guess.
+    Cold,
+    /// Newton-Kleinman from the last solution, cold if there is none.
+    Last,
+    /// Newton-Kleinman from a given stabilising guess, cold on failure.
+    From(&'a Mat<D>),
+    /// From a predicted guess, then from the last solution, then cold.
+    Predicted(&'a Mat<D>),
+}
+
+/// Solvers of the independent subsystems.
+#[derive(Clone, Debug)]
+struct Split {
+    part: Partition,
+    /// Solvers by subsystem size, reused when the partition changes.
+    pool: Vec<Sub>,
+    /// Pool index of each subsystem.
+    active: Vec<usize>,
+}
+
+#[derive(Clone, Debug)]
+struct Sub {
+    solver: CareSolver<Dyn>,
+    p: RiccatiProblem<Dyn>,
+    k0: DMatrix<f64>,
+}
+
+impl Split {
+    fn new(n: usize) -> Self {
+        Self {
+            part: Partition::new(n),
+            pool: Vec::new(),
+            active: Vec::with_capacity(n),
+        }
+    }
+
+    /// One pool solver per subsystem (creating solvers for new sizes).
+    fn assign(&mut self, settings: Settings) -> Result<()> {
+        self.active.clear();
+        for c in 0..self.part.count() {
+            let k = self.part.states(c).len();
+            let free = (0..self.pool.len())
+                .find(|i| self.pool[*i].k0.nrows() == k && !self.active.contains(i));
+            let i = match free {
+                Some(i) => i,
+                None => {
+                    let mut solver = CareSolver::<Dyn>::new(k, settings)?;
+                    solver.no_decoupling();
+                    let z = DMatrix::zeros(k, k);
+                    self.pool.push(Sub {
+                        solver,
+                        p: RiccatiProblem {
+                            A: z.clone(),
+                            S: z.clone(),
+                            Q: z.clone(),
+                        },
+                        k0: z,
+                    });
+                    self.pool.len() - 1
+                }
+            };
+            self.active.push(i);
+        }
+        Ok(())
+    }
 }
 
 impl<D: StateDim> CareSolver<D>
@@ -192,7 +290,18 @@ where
             nk: NkWork::new(n)?,
             K: Mat::<D>::zeros_generic(d, d),
             warm: false,
+            kw: Mat::<D>::zeros_generic(d, d),
+            kr: Mat::<D>::zeros_generic(d, d),
+            split: Some(Split::new(n)),
+            decouple: true,
         })
+    }
+
+    /// Solve every problem whole (for the solvers of subsystems, which
+    /// form one component by construction).
+    pub(crate) fn no_decoupling(&mut self) {
+        self.decouple = false;
+        self.split = None;
     }
 
     /// The settings in force.
@@ -225,10 +334,153 @@ where
         Ok(())
     }
 
+    fn solution(&self, report: CareReport) -> CareSolution<D> {
+        CareSolution {
+            K: self.K.clone(),
+            report,
+        }
+    }
+
     /// Cold solve by SDA (+ Newton refinement), verified (residual, symmetry,
     /// Hurwitz). The result becomes the warm-start point.
     pub fn solve_cold(&mut self, p: &RiccatiProblem<D>) -> Result<CareSolution<D>> {
         self.check_size(p)?;
+        let report = self.run(p, Start::Cold)?;
+        Ok(self.solution(report))
+    }
+
+    /// Solve: warm (Newton-Kleinman from the last accepted solution) when one
+    /// exists, else cold. A warm start that is not stabilising or does not
+    /// converge within `max_warm_iterations` falls back to the cold solver
+    /// (`report.fell_back`).
+    pub fn solve(&mut self, p: &RiccatiProblem<D>) -> Result<CareSolution<D>> {
+        self.check_size(p)?;
+        let report = self.run(p, Start::Last)?;
+        Ok(self.solution(report))
+    }
+
+    /// Warm solve from a given stabilising guess `K0` (falls back to cold).
+    pub fn solve_from(&mut self, p: &RiccatiProblem<D>, K0: &Mat<D>) -> Result<CareSolution<D>> {
+        self.check_size(p)?;
+        crate::checks::check_shape("K0", K0, self.n, self.n)?;
+        crate::checks::check_finite("K0", K0)?;
+        let report = self.run(p, Start::From(K0))?;
+        Ok(self.solution(report))
+    }
+
+    /// Warm solve from a predicted solution `guess` (for example the linear
+    /// extrapolation of the last two solutions of a control loop, which
+    /// saves about one Newton step); if that fails, from the last accepted
+    /// solution, then cold. Cold when there is no last solution.
+    pub fn solve_predicted(
+        &mut self,
+        p: &RiccatiProblem<D>,
+        guess: &Mat<D>,
+    ) -> Result<CareSolution<D>> {
+        self.check_size(p)?;
+        crate::checks::check_shape("guess", guess, self.n, self.n)?;
+        let report = self.run(p, Start::Predicted(guess))?;
+        Ok(self.solution(report))
+    }
+
+    /// The solve behind every public entry point: split into independent
+    /// subsystems when the problem has them, else whole. The solution is
+    /// left in `self.K`.
+    pub(crate) fn run(&mut self, p: &RiccatiProblem<D>, start: Start<'_, D>) -> Result<CareReport> {
+        if self.decouple && self.n > 1 {
+            let settings = self.settings;
+            let split = self.split.get_or_insert_with(|| Split::new(p.n()));
+            let changed = split
+                .part
+                .update(&[p.A.as_slice(), p.S.as_slice(), p.Q.as_slice()]);
+            if split.part.count() > 1 {
+                if changed || split.active.is_empty() {
+                    split.assign(settings)?;
+                }
+                return self.run_split(p, start);
+            }
+        }
+        match start {
+            Start::Cold => self.cold(p),
+            Start::Last if !self.warm => self.cold(p),
+            Start::Last => self.warm_or_cold(p, None),
+            Start::From(K0) => self.warm_or_cold(p, Some(K0)),
+            Start::Predicted(_) if !self.warm => self.cold(p),
+            Start::Predicted(g) => {
+                if g.iter().all(|x| x.is_finite()) {
+                    if let Some(r) = self.try_warm(p, Some(g)) {
+                        return Ok(r);
+                    }
+                }
+                self.warm_or_cold(p, None)
+            }
+        }
+    }
+
+    /// Each subsystem by its own solver, which starts from the matching
+    /// block of this solver's warm state and guess; `K` assembled.
+    fn run_split(&mut self, p: &RiccatiProblem<D>, start: Start<'_, D>) -> Result<CareReport> {
+        let Some(split) = self.split.as_mut() else {
+            return Err(SdreError::InvalidSetting {
+                name: "decoupling",
+                reason: "internal: no split state",
+            });
+        };
+        if matches!(start, Start::Cold) {
+            self.warm = false;
+        }
+        let count = split.part.count();
+        let mut all: Option<CareReport> = None;
+        let mut lyapunov = 0;
+        for c in 0..count {
+            let sub = &mut split.pool[split.active[c]];
+            let part = &split.part;
+            part.gather(c, p.A.as_slice(), sub.p.A.as_mut_slice());
+            part.gather(c, p.S.as_slice(), sub.p.S.as_mut_slice());
+            part.gather(c, p.Q.as_slice(), sub.p.Q.as_mut_slice());
+            sub.solver.warm = self.warm;
+            if self.warm {
+                part.gather(c, self.K.as_slice(), sub.solver.K.as_mut_slice());
+            }
+            let sub_start: Start<'_, Dyn> = match start {
+                Start::Cold => Start::<Dyn>::Cold,
+                Start::Last => Start::<Dyn>::Last,
+                Start::From(k) => {
+                    part.gather(c, k.as_slice(), sub.k0.as_mut_slice());
+                    Start::<Dyn>::From(&sub.k0)
+                }
+                Start::Predicted(g) => {
+                    part.gather(c, g.as_slice(), sub.k0.as_mut_slice());
+                    Start::<Dyn>::Predicted(&sub.k0)
+                }
+            };
+            let r = sub.solver.run(&sub.p, sub_start)?;
+            if r.stability == StabilityCertificate::Lyapunov {
+                lyapunov += 1;
+            }
+            all = Some(combine(all, r));
+        }
+        let Some(report) = all else {
+            return Err(SdreError::InvalidSetting {
+                name: "decoupling",
+                reason: "internal: no subsystem",
+            });
+        };
+        for x in self.K.iter_mut() {
+            *x = 0.0;
+        }
+        for c in 0..count {
+            let sub = &split.pool[split.active[c]];
+            split
+                .part
+                .scatter(c, sub.solver.K.as_slice(), self.K.as_mut_slice());
+        }
+        self.warm = true;
+        finish_split(report, count, lyapunov, p, &self.K)
+    }
+
+    /// Cold solve (SDA, Newton refinement), with the regularised retry.
+    fn cold(&mut self, p: &RiccatiProblem<D>) -> Result<CareReport> {
         self.warm = false;
         let first = match self.cold_inner(p) {
             Ok(s) => return Ok(s),
@@ -248,59 +500,58 @@ where
         }
     }
 
-    fn regularised_cold(&mut self, p: &RiccatiProblem<D>) -> Result<CareSolution<D>> {
+    fn regularised_cold(&mut self, p: &RiccatiProblem<D>) -> Result<CareReport> {
         let st = self.settings;
         let n = self.n;
         let qn = p.Q.norm();
         let an = p.A.norm();
         let sn = p.S.norm().max(1e-300);
         let delta = 1e-3 * qn.max(an * an / sn).max(1e-12);
-        let mut Qr = p.Q.clone();
+        // kr holds the regularised Q.
+        self.kr.copy_from(&p.Q);
         for i in 0..n {
-            Qr[(i, i)] += delta;
+            self.kr[(i, i)] += delta;
         }
-        let gamma = estimate_gamma(&p.A, &p.S, &Qr, &mut self.sda);
-        let mut K = self.K.clone();
+        let gamma = estimate_gamma(&p.A, &p.S, &self.kr, &mut self.sda);
         let (iters, _) = sda(
             &p.A,
             &p.S,
-            &Qr,
+            &self.kr,
             gamma,
             st.max_sda_iterations,
             st.sda_tol,
             &mut self.sda,
-            &mut K,
+            &mut self.kw,
         )?;
-        symmetrize(&mut K);
+        symmetrize(&mut self.kw);
         let out = newton_kleinman(
             &p.A,
             &p.S,
             &p.Q,
-            &mut K,
+            &mut self.kw,
             60,
             st.newton_tol,
             st.residual_tol,
             &mut self.nk,
         )?;
-        let report = self.verify(
+        let report = verify(
+            &st,
+            &mut self.nk,
+            &mut self.kr,
             p,
-            &K,
+            &self.kw,
             None,
             0.0,
-            CareMethod::Sda,
-            iters,
-            out.iterations,
-            Some(gamma),
+            (CareMethod::Sda, iters, out.iterations, Some(gamma)),
         )?;
-        self.K.copy_from(&K);
+        self.K.copy_from(&self.kw);
         self.warm = true;
-        Ok(CareSolution { K, report })
+        Ok(report)
     }
 
-    fn cold_inner(&mut self, p: &RiccatiProblem<D>) -> Result<CareSolution<D>> {
+    fn cold_inner(&mut self, p: &RiccatiProblem<D>) -> Result<CareReport> {
         let st = self.settings;
         let gamma = estimate_gamma(&p.A, &p.S, &p.Q, &mut self.sda);
-        let mut K = self.K.clone();
         let (iters, _) = sda(
             &p.A,
             &p.S,
@@ -309,15 +560,15 @@ where
             st.max_sda_iterations,
             st.sda_tol,
             &mut self.sda,
-            &mut K,
+            &mut self.kw,
         )?;
-        let asym = asymmetry(&K);
-        symmetrize(&mut K);
+        let asym = asymmetry(&self.kw);
+        symmetrize(&mut self.kw);
         let (r, scale) = care_residual_into(
             &p.A,
             &p.S,
             &p.Q,
-            &K,
+            &self.kw,
             &mut self.nk.res,
             &mut self.nk.t1,
             &mut self.nk.t2,
@@ -326,12 +577,12 @@ where
         let mut known = Some((r, scale));
         let mut refine = 0;
         if r > st.newton_tol && st.refine_steps > 0 {
-            let mut Kr = K.clone();
+            self.kr.copy_from(&self.kw);
             let out = newton_kleinman(
                 &p.A,
                 &p.S,
                 &p.Q,
-                &mut Kr,
+                &mut self.kr,
                 st.refine_steps,
                 st.newton_tol,
                 f64::INFINITY,
@@ -341,161 +592,176 @@ where
             known = None;
             if let Ok(out) = out {
                 if out.residual < r {
-                    K = Kr;
+                    std::mem::swap(&mut self.kw, &mut self.kr);
                     known = out.current.map(|scale| (out.residual, scale));
                     refine = out.iterations;
                 }
             }
         }
-        let report = self.verify(
+        let report = verify(
+            &st,
+            &mut self.nk,
+            &mut self.kr,
             p,
-            &K,
+            &self.kw,
             known,
             asym,
-            CareMethod::Sda,
-            iters,
-            refine,
-            Some(gamma),
+            (CareMethod::Sda, iters, refine, Some(gamma)),
         )?;
-        self.K.copy_from(&K);
+        self.K.copy_from(&self.kw);
         self.warm = true;
-        Ok(CareSolution { K, report })
+        Ok(report)
     }
 
-    /// Checks `K`: residual, symmetry, Hurwitz certificate. `known` is the
-    /// `(residual, scale)` of `K` when `nk.res` and `nk.t1` already hold its
-    /// residual matrix and `K S K` (the last Newton-Kleinman step computed
-    /// them), else they are computed here.
-    #[allow(clippy::too_many_arguments)]
-    fn verify(
-        &mut self,
-        p: &RiccatiProblem<D>,
-        K: &Mat<D>,
-        known: Option<(f64, f64)>,
-        asym: f64,
-        method: CareMethod,
-        iterations: usize,
-        refinement_steps: usize,
-        gamma: Option<f64>,
-    ) -> Result<CareReport> {
-        let (residual, scale) = match known {
-            Some(k) => k,
-            None => care_residual_into(
-                &p.A,
-                &p.S,
-                &p.Q,
-                K,
-                &mut self.nk.res,
-                &mut self.nk.t1,
-                &mut self.nk.t2,
-            ),
-        };
-        if residual.is_nan() || residual > self.settings.residual_tol {
-            return Err(SdreError::ResidualTooLarge {
-                residual,
-                tol: self.settings.residual_tol,
-            });
+    /// Warm from `K0` (the last solution when `None`), else cold.
+    fn warm_or_cold(&mut self, p: &RiccatiProblem<D>, K0: Option<&Mat<D>>) -> Result<CareReport> {
+        if let Some(r) = self.try_warm(p, K0) {
+            return Ok(r);
         }
-        if asym > 1e-8 {
-            return Err(SdreError::NotSymmetric {
-                name: "K (solver output)",
-                asymmetry: asym,
-            });
-        }
-        // nk.t1 holds K S K after care_residual_into.
-        let stability = certify_hurwitz(&p.A, &p.S, &p.Q, K, &self.nk.t1, &self.nk.res, scale)?;
-        Ok(CareReport {
-            method,
-            iterations,
-            refinement_steps,
-            residual,
-            asymmetry: asym,
-            stability,
-            fell_back: false,
-            gamma,
-        })
+        let mut r = self.cold(p)?;
+        r.fell_back = true;
+        Ok(r)
     }
 
-    /// Solve: warm (Newton-Kleinman from the last accepted solution) when one
-    /// exists, else cold. A warm start that is not stabilising or does not
-    /// converge within `max_warm_iterations` falls back to the cold solver
-    /// (`report.fell_back`).
-    pub fn solve(&mut self, p: &RiccatiProblem<D>) -> Result<CareSolution<D>> {
-        self.check_size(p)?;
-        if !self.warm {
-            return self.solve_cold(p);
-        }
-        let K0 = self.K.clone();
-        self.solve_from(p, &K0)
-    }
-
-    /// Warm solve from a given stabilising guess `K0` (falls back to cold).
-    pub fn solve_from(&mut self, p: &RiccatiProblem<D>, K0: &Mat<D>) -> Result<CareSolution<D>> {
-        self.check_size(p)?;
-        crate::checks::check_shape("K0", K0, self.n, self.n)?;
-        crate::checks::check_finite("K0", K0)?;
-        if let Some(s) = self.try_warm(p, K0) {
-            return Ok(s);
-        }
-        let mut s = self.solve_cold(p)?;
-        s.report.fell_back = true;
-        Ok(s)
-    }
-
-    /// Warm solve from a predicted solution `guess` (for example the linear
-    /// extrapolation of the last two solutions of a control loop, which
-    /// saves about one Newton step); if that fails, from the last accepted
-    /// solution, then cold. Cold when there is no last solution.
-    pub fn solve_predicted(
-        &mut self,
-        p: &RiccatiProblem<D>,
-        guess: &Mat<D>,
-    ) -> Result<CareSolution<D>> {
-        self.check_size(p)?;
-        crate::checks::check_shape("guess", guess, self.n, self.n)?;
-        if !self.warm {
-            return self.solve_cold(p);
-        }
-        if guess.iter().all(|x| x.is_finite()) {
-            if let Some(s) = self.try_warm(p, guess) {
-                return Ok(s);
-            }
-        }
-        self.solve(p)
-    }
-
-    /// Newton-Kleinman from `K0`, verified; `None` when it fails.
-    fn try_warm(&mut self, p: &RiccatiProblem<D>, K0: &Mat<D>) -> Option<CareSolution<D>> {
+    /// Newton-Kleinman from `K0` (the last solution when `None`), verified;
+    /// `None` when it fails.
+    fn try_warm(&mut self, p: &RiccatiProblem<D>, K0: Option<&Mat<D>>) -> Option<CareReport> {
         let st = self.settings;
-        let mut K = K0.clone();
-        symmetrize(&mut K);
+        match K0 {
+            Some(k) => self.kw.copy_from(k),
+            None => self.kw.copy_from(&self.K),
+        }
+        symmetrize(&mut self.kw);
         let out = newton_kleinman(
             &p.A,
             &p.S,
             &p.Q,
-            &mut K,
+            &mut self.kw,
             st.max_warm_iterations,
             st.newton_tol,
             st.residual_tol,
             &mut self.nk,
         )
         .ok()?;
-        let report = self
-            .verify(
-                p,
-                &K,
-                out.current.map(|scale| (out.residual, scale)),
-                0.0,
-                CareMethod::NewtonKleinman,
-                out.iterations,
-                0,
-                None,
-            )
-            .ok()?;
-        self.K.copy_from(&K);
+        let report = verify(
+            &st,
+            &mut self.nk,
+            &mut self.kr,
+            p,
+            &self.kw,
+            out.current.map(|scale| (out.residual, scale)),
+            0.0,
+            (CareMethod::NewtonKleinman, out.iterations, 0, None),
+        )
+        .ok()?;
+        self.K.copy_from(&self.kw);
         self.warm = true;
-        Some(CareSolution { K, report })
+        Some(report)
     }
+}
+
+/// The worst of two subsystem reports (see [`CareReport`]).
+pub(crate) fn combine(a: Option<CareReport>, r: CareReport) -> CareReport {
+    let Some(a) = a else {
+        return r;
+    };
+    CareReport {
+        method: if a.method == CareMethod::Sda || r.method == CareMethod::Sda {
+            CareMethod::Sda
+        } else {
+            CareMethod::NewtonKleinman
+        },
+        iterations: a.iterations.max(r.iterations),
+        refinement_steps: a.refinement_steps.max(r.refinement_steps),
+        residual: a.residual.max(r.residual),
+        asymmetry: a.asymmetry.max(r.asymmetry),
+        stability: a.stability,
+        fell_back: a.fell_back || r.fell_back,
+        gamma: match (a.gamma, r.gamma) {
+            (Some(x), Some(y)) => Some(x.max(y)),
+            (x, y) => x.or(y),
+        },
+        subsystems: 1,
+    }
+}
+
+/// The whole problem's report from the combined subsystem reports:
+/// `count` subsystems, `lyapunov` of them certified by Lyapunov's theorem;
+/// otherwise the assembled closed loop's eigenvalues (rare: `Q` singular
+/// on a subsystem).
+pub(crate) fn finish_split<D: StateDim>(
+    all: CareReport,
+    count: usize,
+    lyapunov: usize,
+    p: &RiccatiProblem<D>,
+    K: &Mat<D>,
+) -> Result<CareReport>
+where
+    DefaultAllocator: StateAlloc<D>,
+{
+    let mut report = all;
+    report.subsystems = count;
+    report.stability = if lyapunov == count {
+        StabilityCertificate::Lyapunov
+    } else {
+        let mut acl = p.A.clone();
+        acl -= &p.S * K;
+        StabilityCertificate::Eigenvalues {
+            max_real_part: max_real_eigenvalue(&acl)?,
+        }
+    };
+    Ok(report)
+}
+
+/// Checks `K`: residual, symmetry, Hurwitz certificate. `known` is the
+/// `(residual, scale)` of `K` when `nk.res` and `nk.t1` already hold its
+/// residual matrix and `K S K` (the last Newton-Kleinman step computed
+/// them), else they are computed here. `scratch` is overwritten.
+/// `how`: method, iterations, refinement steps, shift.
+#[allow(clippy::too_many_arguments)]
+fn verify<D: StateDim>(
+    settings: &Settings,
+    nk: &mut NkWork<D>,
+    scratch: &mut Mat<D>,
+    p: &RiccatiProblem<D>,
+    K: &Mat<D>,
+    known: Option<(f64, f64)>,
+    asym: f64,
+    how: (CareMethod, usize, usize, Option<f64>),
+) -> Result<CareReport>
+where
+    DefaultAllocator: StateAlloc<D>,
+{
+    let (residual, scale) = match known {
+        Some(k) => k,
+        None => care_residual_into(&p.A, &p.S, &p.Q, K, &mut nk.res, &mut nk.t1, &mut nk.t2),
+    };
+    if residual.is_nan() || residual > settings.residual_tol {
+        return Err(SdreError::ResidualTooLarge {
+            residual,
+            tol: settings.residual_tol,
+        });
+    }
+    if asym > 1e-8 {
+        return Err(SdreError::NotSymmetric {
+            name: "K (solver output)",
+            asymmetry: asym,
+        });
+    }
+    // nk.t1 holds K S K after care_residual_into.
+    let stability = certify_hurwitz(&p.A, &p.S, &p.Q, K, &nk.t1, &nk.res, scale, scratch)?;
+    let (method, iterations, refinement_steps, gamma) = how;
+    Ok(CareReport {
+        method,
+        iterations,
+        refinement_steps,
+        residual,
+        asymmetry: asym,
+        stability,
+        fell_back: false,
+        gamma,
+        subsystems: 1,
+    })
 }
 
 /// One-shot CARE: the stabilising solution of `A'K + KA - K B R^-1 B' K + Q = 0`
