@@ -198,6 +198,7 @@ fn solvers(c: &mut Criterion) {
     });
     g.finish();
     arm_solvers(c, &mode, &A, &S);
+    whole_solvers(c, &mode, &A, &S);
 }
 
 type M6 = SMatrix<f64, 6, 6>;
@@ -258,6 +259,72 @@ fn arm_solvers(c: &mut Criterion, mode: &Option<(String, usize)>, A: &M12, S: &M
         black_box(fh.gain(black_box(&pw), &F, 6.0 - t).expect("fh").K_dot);
     };
     counted(mode, "arm_finite_horizon_warm", &mut body);
+    g.bench_function("finite_horizon_warm", |b| b.iter(&mut body));
+    g.finish();
+}
+
+/// The same 12-state problem with one structural coupling between the arms
+/// (`A[q_1, q_4] = 1e-9`, numerically negligible), so nothing splits: the
+/// cost of the whole-matrix kernels, for problems whose subsystems really
+/// are coupled.
+fn whole_solvers(c: &mut Criterion, mode: &Option<(String, usize)>, A: &M12, S: &M12) {
+    let mut A = *A;
+    A[(0, 3)] = 1e-9;
+    let A2 = perturbed(&A, 1.0);
+    let Q = M12::identity() * 100.0;
+    let p = RiccatiProblem::from_s(&A, S, &Q).expect("problem");
+    let mut solver = CareSolver::<U12>::new(12, Settings::default()).expect("solver");
+    let sol = solver.solve_cold(&p).expect("cold");
+    assert_eq!(
+        sol.report.subsystems, 1,
+        "the coupled fixture must not split"
+    );
+    let K0 = sol.K;
+    let mut g = c.benchmark_group("sdre-whole");
+    let mut body = || {
+        black_box(solver.solve_cold(black_box(&p)).expect("cold").K);
+    };
+    counted(mode, "whole_care_cold", &mut body);
+    g.bench_function("care_cold", |b| b.iter(&mut body));
+    let mut pw = p.clone();
+    let mut flip = false;
+    let mut body = || {
+        flip = !flip;
+        pw.set_pair(if flip { &A2 } else { &A }, S).expect("set");
+        black_box(solver.solve(black_box(&pw)).expect("warm").K);
+    };
+    counted(mode, "whole_care_warm", &mut body);
+    g.bench_function("care_warm", |b| b.iter(&mut body));
+    let Acl = A - S * K0;
+    let C = -(Q + K0 * S * K0);
+    let mut lw = LyapunovSolver::new(&Acl).expect("schur");
+    let mut X = M12::zeros();
+    let mut body = || {
+        lw.refactor(black_box(&Acl)).expect("schur");
+        lw.solve_into(black_box(&C), &mut X).expect("lyap");
+        black_box(&X);
+    };
+    counted(mode, "whole_lyapunov_12", &mut body);
+    g.bench_function("lyapunov_12", |b| b.iter(&mut body));
+    let mut ew = Expm::<U12>::new(12);
+    let mut Y = M12::zeros();
+    let mut body = || ew.compute(black_box(&A), 0.01, &mut Y).expect("expm");
+    counted(mode, "whole_expm_12", &mut body);
+    g.bench_function("expm_12", |b| b.iter(&mut body));
+    let mut fh = FiniteHorizon::<U12>::new(12, Settings::default()).expect("fh");
+    let F = M12::zeros();
+    fh.gain(&p, &F, 6.0).expect("fh");
+    let (mut t, mut flip) = (0.0, false);
+    let mut body = || {
+        flip = !flip;
+        t += 1e-3;
+        if t > 5.9 {
+            t = 0.0;
+        }
+        pw.set_pair(if flip { &A2 } else { &A }, S).expect("set");
+        black_box(fh.gain(black_box(&pw), &F, 6.0 - t).expect("fh").K_dot);
+    };
+    counted(mode, "whole_finite_horizon_warm", &mut body);
     g.bench_function("finite_horizon_warm", |b| b.iter(&mut body));
     g.finish();
 }

@@ -106,12 +106,10 @@ impl Partition {
         let n = self.n;
         let mut adj = [0u64; 64];
         for m in mats {
-            for (j, col) in m[..n * n].chunks_exact(n).enumerate() {
-                let mut bits = 0u64;
-                for (i, v) in col.iter().enumerate() {
-                    bits |= ((*v != 0.0) as u64) << i;
-                }
-                adj[j] |= bits;
+            match n {
+                12 => pattern(&m[..144], 12, &mut adj),
+                6 => pattern(&m[..36], 6, &mut adj),
+                _ => pattern(m, n, &mut adj),
             }
         }
         // Symmetrise: column j's rows couple to j, and j to them.
@@ -242,6 +240,19 @@ impl Partition {
                 m[j * n + i] = sub[jj * k + ii];
             }
         }
+    }
+}
+
+/// `adj[j] |= ` the bit set of the non-zero rows of column `j` (`n <= 64`;
+/// the control loop's sizes get copies with `n` a constant).
+#[inline(always)]
+fn pattern(m: &[f64], n: usize, adj: &mut [u64; 64]) {
+    for (j, col) in m[..n * n].chunks_exact(n).enumerate() {
+        let mut bits = 0u64;
+        for (i, v) in col.iter().enumerate() {
+            bits |= ((*v != 0.0) as u64) << i;
+        }
+        adj[j] |= bits;
     }
 }
 

@@ -138,19 +138,60 @@ fn gemm_fixed<const N: usize, const NN: usize>(
         Ok(b) => b,
         Err(_) => return,
     };
-    let mut at = [0.0f64; NN];
-    let a: &[f64; NN] = match ta {
-        Op::N => a,
+    match ta {
+        Op::N => gemm_fixed_n::<N, NN>(c, beta, alpha, a, b, tb),
         Op::T => {
+            let mut at = [0.0f64; NN];
             for j in 0..N {
                 for i in 0..N {
                     at[i * N + j] = a[j * N + i];
                 }
             }
-            &at
+            gemm_fixed_n::<N, NN>(c, beta, alpha, &at, b, tb)
         }
+    }
+}
+
+/// [`gemm_fixed`] with `a` untransposed: straight-line column axpys (no
+/// test for zero factors: a branch per term costs more than the
+/// multiply it saves at these sizes).
+#[inline(always)]
+fn gemm_fixed_n<const N: usize, const NN: usize>(
+    c: &mut [f64; NN],
+    beta: f64,
+    alpha: f64,
+    a: &[f64; NN],
+    b: &[f64; NN],
+    tb: Op,
+) {
+    let bt = |p: usize, j: usize| match tb {
+        Op::N => b[j * N + p],
+        Op::T => b[p * N + j],
     };
-    for j in 0..N {
+    // Two output columns at a time: each column of `a` is loaded once per pair.
+    let mut j = 0;
+    while j + 1 < N {
+        let mut acc0 = [0.0f64; N];
+        let mut acc1 = [0.0f64; N];
+        if beta != 0.0 {
+            for i in 0..N {
+                acc0[i] = beta * c[j * N + i];
+                acc1[i] = beta * c[(j + 1) * N + i];
+            }
+        }
+        for p in 0..N {
+            let (b0, b1) = (bt(p, j) * alpha, bt(p, j + 1) * alpha);
+            let ap = &a[p * N..p * N + N];
+            for i in 0..N {
+                acc0[i] += ap[i] * b0;
+                acc1[i] += ap[i] * b1;
+            }
+        }
+        c[j * N..j * N + N].copy_from_slice(&acc0);
+        c[(j + 1) * N..(j + 1) * N + N].copy_from_slice(&acc1);
+        j += 2;
+    }
+    if j < N {
         let mut acc = [0.0f64; N];
         if beta != 0.0 {
             for i in 0..N {
@@ -158,13 +199,7 @@ fn gemm_fixed<const N: usize, const NN: usize>(
             }
         }
         for p in 0..N {
-            let bpj = match tb {
-                Op::N => b[j * N + p],
-                Op::T => b[p * N + j],
-            } * alpha;
-            if bpj == 0.0 {
-                continue;
-            }
+            let bpj = bt(p, j) * alpha;
             let ap = &a[p * N..p * N + N];
             for i in 0..N {
                 acc[i] += ap[i] * bpj;
@@ -179,22 +214,36 @@ fn gemm_fixed<const N: usize, const NN: usize>(
 /// positive definite, i.e. every pivot is positive and finite. The
 /// allocation-free positive-definiteness test of the Hurwitz certificate.
 pub(crate) fn cholesky_in_place(a: &mut [f64], n: usize) -> bool {
+    match n {
+        12 => cholesky_kernel(&mut a[..144], 12),
+        6 => cholesky_kernel(&mut a[..36], 6),
+        _ => cholesky_kernel(a, n),
+    }
+}
+
+/// Right-looking column Cholesky: every inner loop runs down a contiguous
+/// column.
+#[inline(always)]
+fn cholesky_kernel(a: &mut [f64], n: usize) -> bool {
     for j in 0..n {
-        let mut d = a[j * n + j];
-        for k in 0..j {
-            d -= a[k * n + j] * a[k * n + j];
-        }
+        let d = a[j * n + j];
         if !(d > 0.0 && d.is_finite()) {
             return false;
         }
         let l = d.sqrt();
+        let inv = 1.0 / l;
         a[j * n + j] = l;
         for i in j + 1..n {
-            let mut v = a[j * n + i];
-            for k in 0..j {
-                v -= a[k * n + i] * a[k * n + j];
+            a[j * n + i] *= inv;
+        }
+        let (done, rest) = a.split_at_mut((j + 1) * n);
+        let lj = &done[j * n..(j + 1) * n];
+        for (k, col) in rest.chunks_exact_mut(n).enumerate() {
+            let k = j + 1 + k;
+            let f = lj[k];
+            for i in k..n {
+                col[i] -= lj[i] * f;
             }
-            a[j * n + i] = v / l;
         }
     }
     true

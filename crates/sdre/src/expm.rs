@@ -12,10 +12,11 @@
 #![allow(non_snake_case)]
 
 use crate::checks::{check_finite, check_shape};
+use crate::decoupling::Partition;
 use crate::dense::{add_scaled, gemm, lu_factor, lu_solve, norm1_slice, Op};
 use crate::dims::{Mat, StateAlloc, StateDim};
 use crate::error::{Result, SdreError};
-use nalgebra::{DefaultAllocator, OVector};
+use nalgebra::{DMatrix, DefaultAllocator, Dyn, OVector};
 
 const THETA: [(usize, f64); 5] = [
     (3, 1.495_585_217_958_292e-2),
@@ -105,6 +106,28 @@ fn qt_prod(c: &mut [f64], a: &[f64], b: &[f64], n: usize) {
     }
 }
 
+/// `x = c0 y0 + c1 y1 + c2 y2` in one pass.
+fn combine3<D: StateDim>(x: &mut Mat<D>, c: [f64; 3], y: [&Mat<D>; 3])
+where
+    DefaultAllocator: StateAlloc<D>,
+{
+    let [y0, y1, y2] = y.map(|m| m.as_slice());
+    for (i, v) in x.as_mut_slice().iter_mut().enumerate() {
+        *v = c[0] * y0[i] + c[1] * y1[i] + c[2] * y2[i];
+    }
+}
+
+/// `x += c0 y0 + c1 y1 + c2 y2` in one pass.
+fn add3<D: StateDim>(x: &mut Mat<D>, c: [f64; 3], y: [&Mat<D>; 3])
+where
+    DefaultAllocator: StateAlloc<D>,
+{
+    let [y0, y1, y2] = y.map(|m| m.as_slice());
+    for (i, v) in x.as_mut_slice().iter_mut().enumerate() {
+        *v += c[0] * y0[i] + c[1] * y1[i] + c[2] * y2[i];
+    }
+}
+
 /// Scratch for [`expm`]; keep one per control loop to avoid re-creating it.
 #[derive(Clone, Debug)]
 pub struct Expm<D: StateDim>
@@ -123,6 +146,47 @@ where
     pub last_squarings: u32,
     /// Padé degree of the last call.
     pub last_degree: usize,
+    /// Workspaces of the independent blocks of a block-diagonal (after a
+    /// permutation) argument: `exp` of such a matrix is the block diagonal
+    /// of the blocks' exponentials, each scaled for its own norm.
+    split: Option<Split>,
+}
+
+#[derive(Clone, Debug)]
+struct Split {
+    part: Partition,
+    pool: Vec<Sub>,
+    active: Vec<usize>,
+}
+
+#[derive(Clone, Debug)]
+struct Sub {
+    expm: Expm<Dyn>,
+    a: DMatrix<f64>,
+    out: DMatrix<f64>,
+}
+
+impl Split {
+    /// One pool workspace per block (creating workspaces for new sizes).
+    fn assign(&mut self) {
+        self.active.clear();
+        for c in 0..self.part.count() {
+            let k = self.part.states(c).len();
+            let free = (0..self.pool.len())
+                .find(|i| self.pool[*i].a.nrows() == k && !self.active.contains(i));
+            let i = free.unwrap_or_else(|| {
+                let mut expm = Expm::<Dyn>::new(k);
+                expm.split = None;
+                self.pool.push(Sub {
+                    expm,
+                    a: DMatrix::zeros(k, k),
+                    out: DMatrix::zeros(k, k),
+                });
+                self.pool.len() - 1
+            });
+            self.active.push(i);
+        }
+    }
 }
 
 impl<D: StateDim> Expm<D>
@@ -144,19 +208,60 @@ where
             piv: OVector::<usize, D>::from_element_generic(D::from_usize(n), nalgebra::U1, 0),
             last_squarings: 0,
             last_degree: 0,
+            split: (n > 1).then(|| Split {
+                part: Partition::new(n),
+                pool: Vec::new(),
+                active: Vec::with_capacity(n),
+            }),
         }
     }
 
-    /// `out = exp(scale * A)`.
+    /// `out = exp(scale * A)`. A block-diagonal `A` (after a permutation:
+    /// independent subsystems, `decoupling.rs`) is exponentiated block by
+    /// block; `last_squarings` and `last_degree` are then the largest.
     pub fn compute(&mut self, A: &Mat<D>, scale: f64, out: &mut Mat<D>) -> Result<()> {
+        let n = A.nrows();
+        check_shape("A", A, n, n)?;
+        check_shape("out", out, n, n)?;
+        check_shape("workspace", &self.a, n, n)?;
+        if let Some(split) = self.split.as_mut() {
+            let changed = split.part.update(&[A.as_slice()]);
+            if split.part.count() > 1 {
+                if changed || split.active.is_empty() {
+                    split.assign();
+                }
+                check_finite("A", A)?;
+                if !scale.is_finite() {
+                    return Err(SdreError::NonFinite { name: "scale" });
+                }
+                for x in out.iter_mut() {
+                    *x = 0.0;
+                }
+                let (mut sq, mut deg) = (0, 0);
+                for c in 0..split.part.count() {
+                    let sub = &mut split.pool[split.active[c]];
+                    split.part.gather(c, A.as_slice(), sub.a.as_mut_slice());
+                    sub.expm.compute_impl(&sub.a, scale, &mut sub.out, false)?;
+                    split
+                        .part
+                        .scatter(c, sub.out.as_slice(), out.as_mut_slice());
+                    sq = sq.max(sub.expm.last_squarings);
+                    deg = deg.max(sub.expm.last_degree);
+                }
+                self.last_squarings = sq;
+                self.last_degree = deg;
+                return Ok(());
+            }
+        }
         self.compute_impl(A, scale, out, false)
     }
 
     /// `out = exp(scale * A)` from a balanced real Schur factorisation
     /// `A = (D U) T (D U)^-1` (as [`crate::LyapunovSolver`] holds it): the
     /// same scaling and squaring, run on the quasi-triangular `T` with
-    /// structured products (about a sixth of the flops of a full product,
-    /// and the squarings dominate for stiff arguments), then
+    /// structured products (about a sixth of the flops of a full product;
+    /// at n = 6 and 12 the fixed-size dense kernel, which is faster there),
+    /// then
     /// `out = D U exp(scale T) U' D^-1`.
     pub(crate) fn compute_schur(
         &mut self,
@@ -260,10 +365,11 @@ where
                 );
                 let b = &B13;
                 // t = b13 A6 + b11 A4 + b9 A2 ; u = A6 t + b7 A6 + b5 A4 + b3 A2 + b1 I ; U = A u
-                self.t.copy_from(&self.a6);
-                self.t *= b[13];
-                add_scaled(&mut self.t, b[11], &self.a4);
-                add_scaled(&mut self.t, b[9], &self.a2);
+                combine3(
+                    &mut self.t,
+                    [b[13], b[11], b[9]],
+                    [&self.a6, &self.a4, &self.a2],
+                );
                 prod(
                     qt,
                     self.v.as_mut_slice(),
@@ -271,9 +377,11 @@ where
                     self.t.as_slice(),
                     n,
                 );
-                add_scaled(&mut self.v, b[7], &self.a6);
-                add_scaled(&mut self.v, b[5], &self.a4);
-                add_scaled(&mut self.v, b[3], &self.a2);
+                add3(
+                    &mut self.v,
+                    [b[7], b[5], b[3]],
+                    [&self.a6, &self.a4, &self.a2],
+                );
                 ident(&mut self.v, b[1]);
                 prod(
                     qt,
@@ -283,10 +391,11 @@ where
                     n,
                 );
                 // V = A6 (b12 A6 + b10 A4 + b8 A2) + b6 A6 + b4 A4 + b2 A2 + b0 I
-                self.t.copy_from(&self.a6);
-                self.t *= b[12];
-                add_scaled(&mut self.t, b[10], &self.a4);
-                add_scaled(&mut self.t, b[8], &self.a2);
+                combine3(
+                    &mut self.t,
+                    [b[12], b[10], b[8]],
+                    [&self.a6, &self.a4, &self.a2],
+                );
                 prod(
                     qt,
                     self.v.as_mut_slice(),
@@ -294,9 +403,11 @@ where
                     self.t.as_slice(),
                     n,
                 );
-                add_scaled(&mut self.v, b[6], &self.a6);
-                add_scaled(&mut self.v, b[4], &self.a4);
-                add_scaled(&mut self.v, b[2], &self.a2);
+                add3(
+                    &mut self.v,
+                    [b[6], b[4], b[2]],
+                    [&self.a6, &self.a4, &self.a2],
+                );
                 ident(&mut self.v, b[0]);
             }
             _ => {
@@ -357,10 +468,16 @@ where
             }
         }
         // Solve (V - U) R = (V + U)
-        self.t.copy_from(&self.v);
-        self.t -= &self.u;
-        out.copy_from(&self.v);
-        *out += &self.u;
+        for ((t, o), (v, u)) in self
+            .t
+            .as_mut_slice()
+            .iter_mut()
+            .zip(out.as_mut_slice())
+            .zip(self.v.as_slice().iter().zip(self.u.as_slice()))
+        {
+            *t = v - u;
+            *o = v + u;
+        }
         let (umin, umax) = lu_factor(self.t.as_mut_slice(), self.piv.as_mut_slice(), n);
         if umin == 0.0 || umin < f64::EPSILON * umax * 1e-3 {
             return Err(SdreError::IllConditioned {
@@ -375,15 +492,22 @@ where
             n,
             n,
         );
-        for _ in 0..s {
-            self.t.copy_from(out);
-            prod(
-                qt,
-                out.as_mut_slice(),
-                self.t.as_slice(),
-                self.t.as_slice(),
-                n,
-            );
+        // Squarings, alternating between `out` and `t` (one copy at most).
+        for k in 0..s {
+            if k % 2 == 0 {
+                prod(qt, self.t.as_mut_slice(), out.as_slice(), out.as_slice(), n);
+            } else {
+                prod(
+                    qt,
+                    out.as_mut_slice(),
+                    self.t.as_slice(),
+                    self.t.as_slice(),
+                    n,
+                );
+            }
+        }
+        if s % 2 == 1 {
+            out.copy_from(&self.t);
         }
         if !out.iter().all(|x| x.is_finite()) {
             return Err(SdreError::NonFinite {

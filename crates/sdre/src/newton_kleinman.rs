@@ -69,6 +69,12 @@ where
 }
 
 /// Outcome of [`newton_kleinman`].
+/// Below this relative residual the full Newton step is taken without the
+/// line search: the optimal step length is then `1 + O(||N S N|| / ||R||)`,
+/// and `N S N` is second order in the (small) correction, so the search
+/// would only cost two products and the quartic's minimisation.
+const LINE_SEARCH_BELOW: f64 = 1e-6;
+
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct NkOutcome {
     pub(crate) iterations: usize,
@@ -171,35 +177,40 @@ where
         }
         crate::dense::symmetrize(&mut w.c);
         w.lyap.solve_into(&w.c, &mut w.kn)?;
-        // Newton direction N (into c), V = N S N (into t2).
+        // Newton direction N (into c).
         w.c.copy_from(&w.kn);
-        gemm(
-            w.t1.as_mut_slice(),
-            0.0,
-            1.0,
-            S.as_slice(),
-            Op::N,
-            w.c.as_slice(),
-            Op::N,
-            n,
-        );
-        gemm(
-            w.t2.as_mut_slice(),
-            0.0,
-            1.0,
-            w.c.as_slice(),
-            Op::N,
-            w.t1.as_slice(),
-            Op::N,
-            n,
-        );
-        let a = w.res.norm_squared();
-        let b = w.res.dot(&w.t2);
-        let c = w.t2.norm_squared();
-        let t = if a.is_finite() && b.is_finite() && c.is_finite() && a > 0.0 {
-            line_search(a, b, c)
-        } else {
+        let t = if prev < LINE_SEARCH_BELOW {
             1.0
+        } else {
+            // V = N S N (into t2) and the exact line search.
+            gemm(
+                w.t1.as_mut_slice(),
+                0.0,
+                1.0,
+                S.as_slice(),
+                Op::N,
+                w.c.as_slice(),
+                Op::N,
+                n,
+            );
+            gemm(
+                w.t2.as_mut_slice(),
+                0.0,
+                1.0,
+                w.c.as_slice(),
+                Op::N,
+                w.t1.as_slice(),
+                Op::N,
+                n,
+            );
+            let a = w.res.norm_squared();
+            let b = w.res.dot(&w.t2);
+            let c = w.t2.norm_squared();
+            if a.is_finite() && b.is_finite() && c.is_finite() && a > 0.0 {
+                line_search(a, b, c)
+            } else {
+                1.0
+            }
         };
         // kn = K + t N
         w.kn.copy_from(&*K);

@@ -243,3 +243,50 @@ fn split_lyapunov_with_block_and_dense_right_hand_sides() {
     assert!((tr - acl.trace()).abs() < 1e-12 * acl.norm());
     assert!((lyap.max_real_part() - mr).abs() == 0.0);
 }
+
+#[test]
+fn split_expm_matches_closed_forms() {
+    // Interleaved blocks: a rotation (exp = [[cos, sin], [-sin, cos]]), a
+    // 3x3 Jordan block of 0 (exp = I + N + N^2 / 2) and a scalar -5.
+    let order = [4usize, 0, 5, 2, 1, 3]; // block state -> matrix state
+    let w = 1.3;
+    let mut blk = DMatrix::<f64>::zeros(6, 6);
+    blk[(0, 1)] = w;
+    blk[(1, 0)] = -w;
+    blk[(2, 3)] = 1.0;
+    blk[(3, 4)] = 1.0;
+    blk[(5, 5)] = -5.0;
+    let mut exact = DMatrix::<f64>::zeros(6, 6);
+    exact[(0, 0)] = w.cos();
+    exact[(0, 1)] = w.sin();
+    exact[(1, 0)] = -w.sin();
+    exact[(1, 1)] = w.cos();
+    for i in 2..5 {
+        exact[(i, i)] = 1.0;
+    }
+    exact[(2, 3)] = 1.0;
+    exact[(3, 4)] = 1.0;
+    exact[(2, 4)] = 0.5;
+    exact[(5, 5)] = (-5.0f64).exp();
+    let permute = |m: &DMatrix<f64>| {
+        DMatrix::from_fn(6, 6, |i, j| {
+            m[(
+                order.iter().position(|&x| x == i).unwrap(),
+                order.iter().position(|&x| x == j).unwrap(),
+            )]
+        })
+    };
+    let (A, E) = (permute(&blk), permute(&exact));
+    let mut ex = sdre::Expm::<Dyn>::new(6);
+    let mut Y = DMatrix::zeros(6, 6);
+    ex.compute(&A, 1.0, &mut Y).unwrap();
+    let d = (&Y - &E).norm();
+    assert!(
+        d < 1e-14,
+        "split expm differs from the closed forms by {d:e}"
+    );
+    // Scaled argument: exp(2 A) = exp(A)^2.
+    ex.compute(&A, 2.0, &mut Y).unwrap();
+    let d = (&Y - &E * &E).norm() / (&E * &E).norm();
+    assert!(d < 1e-14, "exp(2A) differs from exp(A)^2 by {d:e}");
+}
