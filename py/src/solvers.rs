@@ -51,6 +51,7 @@ fn report_dict<'py>(py: Python<'py>, r: &sdre::CareReport) -> PyResult<Bound<'py
         },
     )?;
     d.set_item("gamma", r.gamma)?;
+    d.set_item("subsystems", r.subsystems)?;
     Ok(d)
 }
 

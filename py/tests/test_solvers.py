@@ -68,6 +68,28 @@ def test_care_scout_sdc_matches_scipy(seed):
     assert cooparm.care_residual(A, B, Q, R, K) == pytest.approx(report["residual"], abs=1e-15)
 
 
+def test_care_of_independent_subsystems_matches_scipy():
+    # Two random systems with their states interleaved: solved block by
+    # block, the same K as SciPy's whole-matrix Schur method.
+    rng = np.random.default_rng(4)
+    blocks = [(rng.standard_normal((k, k)) * 0.5, rng.standard_normal((k, 2))) for k in (3, 4)]
+    n = 7
+    perm = rng.permutation(n)
+    A, B = np.zeros((n, n)), np.zeros((n, 4))
+    off = 0
+    for b, (a_blk, b_blk) in enumerate(blocks):
+        k = a_blk.shape[0]
+        idx = perm[off:off + k]
+        A[np.ix_(idx, idx)] = a_blk
+        B[np.ix_(idx, [2 * b, 2 * b + 1])] = b_blk
+        off += k
+    Q, R = np.eye(n), np.eye(4)
+    K, report = cooparm.care(A, B, Q, R, report=True)
+    assert report["subsystems"] == 2
+    Ks = linalg.solve_continuous_are(A, B, Q, R)
+    np.testing.assert_allclose(K, Ks, rtol=1e-10, atol=1e-10 * np.linalg.norm(Ks))
+
+
 def test_care_double_integrator_closed_form():
     K = cooparm.care([[0, 1], [0, 0]], [[0], [1]], np.eye(2), [[1]])
     np.testing.assert_allclose(K, [[3 ** 0.5, 1], [1, 3 ** 0.5]], rtol=1e-14)

@@ -12,7 +12,7 @@ use crate::checks::{
     StabilityCertificate,
 };
 use crate::decoupling::Partition;
-use crate::dense::symmetrize;
+use crate::dense::{fro, symmetrize};
 use crate::dims::{InputAlloc, Mat, StateAlloc, StateDim};
 use crate::error::{Result, SdreError};
 use crate::newton_kleinman::{newton_kleinman, NkWork};
@@ -126,11 +126,11 @@ pub enum CareMethod {
 /// What a CARE solve did and how its answer was checked.
 ///
 /// For a problem solved as independent subsystems (`subsystems > 1`, see
-/// [`CareSolver`]) the figures are the worst over the subsystems: the
-/// largest iteration counts, residual, asymmetry and shift, `Sda` if any
-/// subsystem was solved cold, `fell_back` if any fell back. The largest
-/// subsystem residual bounds the whole problem's relative residual (the
-/// Frobenius norms of block-diagonal matrices add in squares).
+/// [`CareSolver`]) `residual` is still the whole problem's (assembled from
+/// the subsystems' Frobenius norms, which add in squares); the other
+/// figures are the worst over the subsystems: the largest iteration counts,
+/// asymmetry and shift, `Sda` if any subsystem was solved cold, `fell_back`
+/// if any fell back.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CareReport {
     /// Method of the returned solution.
@@ -151,6 +151,8 @@ pub struct CareReport {
     pub gamma: Option<f64>,
     /// Independent subsystems the problem was solved as (1: solved whole).
     pub subsystems: usize,
+    /// `||E||, ||Q||, ||A'K||, ||K S K||` (Frobenius) behind `residual`.
+    pub(crate) norms: [f64; 4],
 }
 
 /// A verified stabilising CARE solution.
@@ -682,6 +684,7 @@ pub(crate) fn combine(a: Option<CareReport>, r: CareReport) -> CareReport {
             (x, y) => x.or(y),
         },
         subsystems: 1,
+        norms: [0, 1, 2, 3].map(|i| a.norms[i].hypot(r.norms[i])),
     }
 }
 
@@ -701,6 +704,8 @@ where
 {
     let mut report = all;
     report.subsystems = count;
+    let [e, q, ak, ksk] = report.norms;
+    report.residual = e / (q + 2.0 * ak + ksk).max(1e-300);
     report.stability = if lyapunov == count {
         StabilityCertificate::Lyapunov
     } else {
@@ -751,6 +756,11 @@ where
     // nk.t1 holds K S K after care_residual_into.
     let stability = certify_hurwitz(&p.A, &p.S, &p.Q, K, &nk.t1, &nk.res, scale, scratch)?;
     let (method, iterations, refinement_steps, gamma) = how;
+    // The norms behind the residual (nk.t1 holds K S K, see above), for
+    // assembling the residual of independent subsystems.
+    let q = fro(p.Q.as_slice());
+    let ksk = fro(nk.t1.as_slice());
+    let norms = [residual * scale, q, 0.5 * (scale - q - ksk).max(0.0), ksk];
     Ok(CareReport {
         method,
         iterations,
@@ -761,6 +771,7 @@ where
         fell_back: false,
         gamma,
         subsystems: 1,
+        norms,
     })
 }
 

@@ -69,6 +69,13 @@ fn split_care_agrees_with_the_whole_problem() {
         assert_eq!(split.report.subsystems, sizes.len(), "sizes {sizes:?}");
         let r = residual(&A, &S, &Q, &split.K);
         assert!(r < 1e-12, "sizes {sizes:?}: residual {r:e}");
+        // The report's residual is the whole problem's, not a bound.
+        let whole = sdre::care_residual(&A, &S, &Q, &split.K).unwrap();
+        assert!(
+            (split.report.residual - whole).abs() <= 1e-15 + 1e-9 * whole,
+            "sizes {sizes:?}: reported {:e}, whole {whole:e}",
+            split.report.residual
+        );
         let acl = &A - &S * &split.K;
         assert!(max_re(&acl) < 0.0, "sizes {sizes:?}: not stabilising");
         // K is exactly zero between subsystems.

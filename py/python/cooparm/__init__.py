@@ -80,7 +80,11 @@ def care(A, B, Q, R, *, report: bool = False):
 
     With ``report=True`` returns ``(K, report)``, ``report`` a dict with
     ``method``, ``iterations``, ``refinement_steps``, ``residual`` (relative),
-    ``asymmetry``, ``stability``, ``gamma``.
+    ``asymmetry``, ``stability``, ``gamma`` and ``subsystems``: a problem
+    whose ``A``, ``B R^-1 B'`` and ``Q`` are block diagonal after a
+    permutation of the states (independent subsystems, such as the Scout's
+    two arms) is solved block by block, and ``subsystems`` says into how
+    many blocks (1: solved whole).
 
     Raises :class:`NotStabilisableError` / :class:`NotDetectableError`
     (both :class:`RiccatiError`) when no stabilising solution exists,
