@@ -72,7 +72,9 @@ pub(crate) fn check_finite<R: Dim, C: Dim, S: Storage<f64, R, C>>(
     name: &'static str,
     m: &Matrix<f64, R, C, S>,
 ) -> Result<()> {
-    if m.iter().all(|x| x.is_finite()) {
+    // Branch-free `&` of the tests (vectorises; an early exit does not pay
+    // at these sizes).
+    if m.iter().fold(true, |ok, x| ok & x.is_finite()) {
         Ok(())
     } else {
         Err(SdreError::NonFinite { name })
@@ -135,7 +137,7 @@ where
     DefaultAllocator: StateAlloc<D>,
 {
     let n = m.nrows();
-    let amax = m.amax();
+    let amax = m.iter().fold(0.0f64, |a, x| a.max(x.abs()));
     if amax == 0.0 {
         return true;
     }

@@ -28,6 +28,7 @@
 //! | [`psa`] | eqs. 32-38, precomputed and online forms | one Schur factorisation of `A_cl0` for all terms |
 //! | [`checks`] | residual, symmetry, Hurwitz certificate, PBH diagnosis | Lyapunov certificate, eigenvalues as fallback |
 //! | [`problem`] | validated `(A, S, Q)` | shapes, finiteness, symmetry, R > 0, Q >= 0 |
+//! | `decoupling` | independent subsystems (the Scout's arms) | connected components of the coupling graph; every solver runs per block |
 //!
 //! * **Cold CARE: SDA.** It needs no stabilising initial guess, works on
 //!   n x n blocks only (an LU and five products per step), converges
@@ -40,6 +41,10 @@
 //! * **Warm CARE: Newton-Kleinman** from the previous step's K, each step a
 //!   Lyapunov solve; the Hurwitz test of `A - S K_j` comes free from the Schur
 //!   form; on failure the solver falls back to the cold method.
+//! * **Independent subsystems** are solved apart: when `A`, `S`, `Q` (and
+//!   `F`) are block diagonal after a permutation of the states, each block
+//!   gets its own solver and the answer is assembled, exact and at a
+//!   quarter of the cost for two equal halves (`decoupling.rs`).
 //! * **Every answer is checked**: relative residual (scaled by the size of the
 //!   terms, see [`checks`]), symmetry, and a Hurwitz certificate of `A - S K`
 //!   (Cholesky of `K` and `Q + K S K - E`, else eigenvalues). A failure is an
@@ -59,9 +64,11 @@
 //! Every solver is generic over the state dimension `D` (`Const<N>` or
 //! `Dyn`). With `Const<12>` all matrices live on the stack and a solve does
 //! not touch the heap; the only heap buffers (the SDA's 2n x 2n
-//! Hamiltonian for the shift estimate, the PSA term list) are allocated
-//! when the workspace is built. With `Dyn` the same code serves any n and
-//! allocates its temporaries. The PBH diagnosis after a failure allocates.
+//! Hamiltonian for the shift estimate, the PSA term list, the partition's
+//! index vectors) are allocated when the workspace is built, and the
+//! solvers of independent blocks the first time a block size is met. With
+//! `Dyn` the same code serves any n; the entry points allocate the
+//! matrices they return. The PBH diagnosis after a failure allocates.
 //!
 //! # Example
 //!
