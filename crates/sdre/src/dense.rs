@@ -209,6 +209,59 @@ fn gemm_fixed_n<const N: usize, const NN: usize>(
     }
 }
 
+/// `c = a b` for upper quasi-triangular `a`, `b` with the same 2x2-block
+/// structure (the squarings of `expm` on a Schur form), at n = 6 and 12:
+/// column `j` of the product only needs columns `p <= j + 1` of `a` (the
+/// rows below the subdiagonal come out exactly zero: every term has a
+/// structural zero factor). Other sizes: `false`, nothing written.
+pub(crate) fn qt_mul(c: &mut [f64], a: &[f64], b: &[f64], n: usize) -> bool {
+    match n {
+        12 => qt_mul_fixed::<12, 144>(c, a, b),
+        6 => qt_mul_fixed::<6, 36>(c, a, b),
+        _ => return false,
+    }
+    true
+}
+
+#[inline(always)]
+fn qt_mul_fixed<const N: usize, const NN: usize>(c: &mut [f64], a: &[f64], b: &[f64]) {
+    let (Ok(c), Ok(a), Ok(b)) = (
+        <&mut [f64; NN]>::try_from(&mut c[..NN]),
+        <&[f64; NN]>::try_from(&a[..NN]),
+        <&[f64; NN]>::try_from(&b[..NN]),
+    ) else {
+        return;
+    };
+    let mut j = 0;
+    while j + 1 < N {
+        let mut acc0 = [0.0f64; N];
+        let mut acc1 = [0.0f64; N];
+        // Column j + 1 of b is zero below row j + 2.
+        for p in 0..(j + 3).min(N) {
+            let (b0, b1) = (b[j * N + p], b[(j + 1) * N + p]);
+            let ap = &a[p * N..p * N + N];
+            for i in 0..N {
+                acc0[i] += ap[i] * b0;
+                acc1[i] += ap[i] * b1;
+            }
+        }
+        c[j * N..j * N + N].copy_from_slice(&acc0);
+        c[(j + 1) * N..(j + 1) * N + N].copy_from_slice(&acc1);
+        j += 2;
+    }
+    if j < N {
+        let mut acc = [0.0f64; N];
+        for p in 0..N {
+            let bpj = b[j * N + p];
+            let ap = &a[p * N..p * N + N];
+            for i in 0..N {
+                acc[i] += ap[i] * bpj;
+            }
+        }
+        c[j * N..j * N + N].copy_from_slice(&acc);
+    }
+}
+
 /// In-place Cholesky factorisation of the symmetric column-major `n x n`
 /// slice `a` (lower triangle read and overwritten): `true` when `a` is
 /// positive definite, i.e. every pivot is positive and finite. The

@@ -69,13 +69,10 @@ fn prod(qt: bool, c: &mut [f64], a: &[f64], b: &[f64], n: usize) {
         gemm(c, 0.0, 1.0, a, Op::N, b, Op::N, n);
         return;
     }
-    // At the Scout's sizes the fixed-size dense kernel beats the structured
-    // loop (at n = 6 by about three times); the entries below the
-    // subdiagonal come out exactly zero (each term has a structural zero
-    // factor, and consecutive subdiagonals are never both non-zero).
-    match n {
-        12 | 6 => gemm(c, 0.0, 1.0, a, Op::N, b, Op::N, n),
-        _ => qt_prod(c, a, b, n),
+    // The Scout's sizes: a fixed-size kernel that skips the structurally
+    // zero columns (about three times faster than the general loop at 6).
+    if !crate::dense::qt_mul(c, a, b, n) {
+        qt_prod(c, a, b, n);
     }
 }
 
