@@ -243,6 +243,74 @@ impl Partition {
     }
 }
 
+/// The solvers of the independent blocks of one problem: the partition and
+/// a pool of per-block solvers `T`, reused when the partition changes (a
+/// solver is created only for a block size not met before).
+#[derive(Clone, Debug)]
+pub(crate) struct Blocks<T> {
+    pub(crate) part: Partition,
+    pool: Vec<T>,
+    /// Pool index of each block.
+    active: Vec<usize>,
+}
+
+impl<T> Blocks<T> {
+    pub(crate) fn new(n: usize) -> Self {
+        Self {
+            part: Partition::new(n),
+            pool: Vec::new(),
+            active: Vec::with_capacity(n),
+        }
+    }
+
+    /// Find the blocks of the column-major `n x n` matrices `mats`; `true`
+    /// when there are several, each then with a pool solver of its size
+    /// (`size` of a solver, `make` one for a size).
+    pub(crate) fn split<E>(
+        &mut self,
+        mats: &[&[f64]],
+        size: impl Fn(&T) -> usize,
+        mut make: impl FnMut(usize) -> Result<T, E>,
+    ) -> Result<bool, E> {
+        let changed = self.part.update(mats);
+        if self.part.count() < 2 {
+            return Ok(false);
+        }
+        if changed || self.active.is_empty() {
+            self.active.clear();
+            for c in 0..self.part.count() {
+                let k = self.part.states(c).len();
+                let free = (0..self.pool.len())
+                    .find(|i| size(&self.pool[*i]) == k && !self.active.contains(i));
+                let i = match free {
+                    Some(i) => i,
+                    None => {
+                        self.pool.push(make(k)?);
+                        self.pool.len() - 1
+                    }
+                };
+                self.active.push(i);
+            }
+        }
+        Ok(true)
+    }
+
+    /// Number of blocks of the last [`Self::split`].
+    pub(crate) fn count(&self) -> usize {
+        self.part.count()
+    }
+
+    /// The partition and block `c`'s solver.
+    pub(crate) fn block_mut(&mut self, c: usize) -> (&Partition, &mut T) {
+        (&self.part, &mut self.pool[self.active[c]])
+    }
+
+    /// Block `c`'s solver.
+    pub(crate) fn block(&self, c: usize) -> &T {
+        &self.pool[self.active[c]]
+    }
+}
+
 /// `adj[j] |= ` the bit set of the non-zero rows of column `j` (`n <= 64`;
 /// the control loop's sizes get copies with `n` a constant).
 #[inline(always)]

@@ -12,7 +12,7 @@
 #![allow(non_snake_case)]
 
 use crate::checks::{check_finite, check_shape};
-use crate::decoupling::Partition;
+use crate::decoupling::Blocks;
 use crate::dense::{add_scaled, gemm, lu_factor, lu_solve, norm1_slice, Op};
 use crate::dims::{Mat, StateAlloc, StateDim};
 use crate::error::{Result, SdreError};
@@ -146,14 +146,7 @@ where
     /// Workspaces of the independent blocks of a block-diagonal (after a
     /// permutation) argument: `exp` of such a matrix is the block diagonal
     /// of the blocks' exponentials, each scaled for its own norm.
-    split: Option<Split>,
-}
-
-#[derive(Clone, Debug)]
-struct Split {
-    part: Partition,
-    pool: Vec<Sub>,
-    active: Vec<usize>,
+    split: Option<Blocks<Sub>>,
 }
 
 #[derive(Clone, Debug)]
@@ -163,25 +156,15 @@ struct Sub {
     out: DMatrix<f64>,
 }
 
-impl Split {
-    /// One pool workspace per block (creating workspaces for new sizes).
-    fn assign(&mut self) {
-        self.active.clear();
-        for c in 0..self.part.count() {
-            let k = self.part.states(c).len();
-            let free = (0..self.pool.len())
-                .find(|i| self.pool[*i].a.nrows() == k && !self.active.contains(i));
-            let i = free.unwrap_or_else(|| {
-                let mut expm = Expm::<Dyn>::new(k);
-                expm.split = None;
-                self.pool.push(Sub {
-                    expm,
-                    a: DMatrix::zeros(k, k),
-                    out: DMatrix::zeros(k, k),
-                });
-                self.pool.len() - 1
-            });
-            self.active.push(i);
+impl Sub {
+    /// The workspace of a `k x k` block (which does not split again).
+    fn new(k: usize) -> Self {
+        let mut expm = Expm::<Dyn>::new(k);
+        expm.split = None;
+        Sub {
+            expm,
+            a: DMatrix::zeros(k, k),
+            out: DMatrix::zeros(k, k),
         }
     }
 }
@@ -205,11 +188,7 @@ where
             piv: OVector::<usize, D>::from_element_generic(D::from_usize(n), nalgebra::U1, 0),
             last_squarings: 0,
             last_degree: 0,
-            split: (n > 1).then(|| Split {
-                part: Partition::new(n),
-                pool: Vec::new(),
-                active: Vec::with_capacity(n),
-            }),
+            split: (n > 1).then(|| Blocks::new(n)),
         }
     }
 
@@ -222,11 +201,12 @@ where
         check_shape("out", out, n, n)?;
         check_shape("workspace", &self.a, n, n)?;
         if let Some(split) = self.split.as_mut() {
-            let changed = split.part.update(&[A.as_slice()]);
-            if split.part.count() > 1 {
-                if changed || split.active.is_empty() {
-                    split.assign();
-                }
+            let several = split.split(
+                &[A.as_slice()],
+                |sub: &Sub| sub.a.nrows(),
+                |k| Ok::<_, SdreError>(Sub::new(k)),
+            )?;
+            if several {
                 check_finite("A", A)?;
                 if !scale.is_finite() {
                     return Err(SdreError::NonFinite { name: "scale" });
@@ -235,13 +215,11 @@ where
                     *x = 0.0;
                 }
                 let (mut sq, mut deg) = (0, 0);
-                for c in 0..split.part.count() {
-                    let sub = &mut split.pool[split.active[c]];
-                    split.part.gather(c, A.as_slice(), sub.a.as_mut_slice());
+                for c in 0..split.count() {
+                    let (part, sub) = split.block_mut(c);
+                    part.gather(c, A.as_slice(), sub.a.as_mut_slice());
                     sub.expm.compute_impl(&sub.a, scale, &mut sub.out, false)?;
-                    split
-                        .part
-                        .scatter(c, sub.out.as_slice(), out.as_mut_slice());
+                    part.scatter(c, sub.out.as_slice(), out.as_mut_slice());
                     sq = sq.max(sub.expm.last_squarings);
                     deg = deg.max(sub.expm.last_degree);
                 }

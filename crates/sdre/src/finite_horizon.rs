@@ -33,7 +33,7 @@
 
 use crate::checks::StabilityCertificate;
 use crate::checks::{check_finite, check_shape, check_symmetric};
-use crate::decoupling::Partition;
+use crate::decoupling::Blocks;
 use crate::dense::{gemm, invert, symmetrize, Op};
 use crate::dims::{Mat, StateAlloc, StateDim};
 use crate::error::{Result, SdreError};
@@ -83,19 +83,11 @@ where
     piv: OVector<usize, D>,
     /// Smallest accepted reciprocal condition of the inner matrix (default 1e-12).
     pub min_rcond: f64,
-    split: Option<Split>,
+    /// Finite-horizon workspaces of the independent subsystems
+    /// (`decoupling.rs`): with `A`, `S`, `Q` and `F` block diagonal after a
+    /// permutation, eqs. (8)-(12) hold block by block.
+    split: Option<Blocks<Sub>>,
     decouple: bool,
-}
-
-/// Finite-horizon workspaces of the independent subsystems (`decoupling.rs`):
-/// with `A`, `S`, `Q` and `F` block diagonal after a permutation, eqs.
-/// (8)-(12) hold block by block (`A_cl`, `E`, `Y`, `W` and the inner matrix
-/// are then block diagonal too).
-#[derive(Clone, Debug)]
-struct Split {
-    part: Partition,
-    pool: Vec<Sub>,
-    active: Vec<usize>,
 }
 
 #[derive(Clone, Debug)]
@@ -106,45 +98,21 @@ struct Sub {
     guess: DMatrix<f64>,
 }
 
-impl Split {
-    fn new(n: usize) -> Self {
-        Self {
-            part: Partition::new(n),
-            pool: Vec::new(),
-            active: Vec::with_capacity(n),
-        }
-    }
-
-    /// One pool workspace per subsystem (creating workspaces for new sizes).
-    fn assign(&mut self, settings: Settings, min_rcond: f64) -> Result<()> {
-        self.active.clear();
-        for c in 0..self.part.count() {
-            let k = self.part.states(c).len();
-            let free = (0..self.pool.len())
-                .find(|i| self.pool[*i].f.nrows() == k && !self.active.contains(i));
-            let i = match free {
-                Some(i) => i,
-                None => {
-                    let mut fh = FiniteHorizon::<Dyn>::new(k, settings)?;
-                    // A subsystem does not split again (its A, S, Q, F
-                    // form one component).
-                    fh.decouple = false;
-                    fh.split = None;
-                    fh.care.no_decoupling();
-                    let z = DMatrix::zeros(k, k);
-                    self.pool.push(Sub {
-                        fh,
-                        p: RiccatiProblem::from_s(&z, &z, &z)?,
-                        f: z.clone(),
-                        guess: z,
-                    });
-                    self.pool.len() - 1
-                }
-            };
-            self.pool[i].fh.min_rcond = min_rcond;
-            self.active.push(i);
-        }
-        Ok(())
+impl Sub {
+    /// The workspace of a `k`-state subsystem, which does not split again
+    /// (its A, S, Q, F form one component).
+    fn new(k: usize, settings: Settings) -> Result<Self> {
+        let mut fh = FiniteHorizon::<Dyn>::new(k, settings)?;
+        fh.decouple = false;
+        fh.split = None;
+        fh.care.no_decoupling();
+        let z = DMatrix::zeros(k, k);
+        Ok(Sub {
+            fh,
+            p: RiccatiProblem::from_s(&z, &z, &z)?,
+            f: z.clone(),
+            guess: z,
+        })
     }
 }
 
@@ -171,7 +139,7 @@ where
             kdot: z,
             piv: OVector::from_element_generic(d, U1, 0),
             min_rcond: 1e-12,
-            split: Some(Split::new(n)),
+            split: Some(Blocks::new(n)),
             decouple: true,
         })
     }
@@ -235,16 +203,14 @@ where
             check_shape("guess", g, n, n)?;
         }
         if self.decouple && n > 1 {
-            let (settings, min_rcond) = (*self.care.settings(), self.min_rcond);
-            let split = self.split.get_or_insert_with(|| Split::new(n));
-            let changed =
-                split
-                    .part
-                    .update(&[p.A.as_slice(), p.S.as_slice(), p.Q.as_slice(), F.as_slice()]);
-            if split.part.count() > 1 {
-                if changed || split.active.is_empty() {
-                    split.assign(settings, min_rcond)?;
-                }
+            let settings = *self.care.settings();
+            let split = self.split.get_or_insert_with(|| Blocks::new(n));
+            let several = split.split(
+                &[p.A.as_slice(), p.S.as_slice(), p.Q.as_slice(), F.as_slice()],
+                |sub: &Sub| sub.f.nrows(),
+                |k| Sub::new(k, settings),
+            )?;
+            if several {
                 return self.run_split(p, F, tau, guess);
             }
         }
@@ -271,11 +237,11 @@ where
                 reason: "internal: no split state",
             });
         };
-        let count = split.part.count();
+        let count = split.count();
         let (mut all, mut lyapunov, mut rcond) = (None, 0, f64::INFINITY);
         for c in 0..count {
-            let sub = &mut split.pool[split.active[c]];
-            let part = &split.part;
+            let (part, sub) = split.block_mut(c);
+            sub.fh.min_rcond = self.min_rcond;
             part.gather(c, p.A.as_slice(), sub.p.A.as_mut_slice());
             part.gather(c, p.S.as_slice(), sub.p.S.as_mut_slice());
             part.gather(c, p.Q.as_slice(), sub.p.Q.as_mut_slice());
@@ -312,7 +278,7 @@ where
             *ks = 0.0;
         }
         for c in 0..count {
-            let fh = &split.pool[split.active[c]].fh;
+            let fh = &split.block(c).fh;
             let part = &split.part;
             part.scatter(c, fh.k.as_slice(), self.k.as_mut_slice());
             part.scatter(c, fh.kdot.as_slice(), self.kdot.as_mut_slice());

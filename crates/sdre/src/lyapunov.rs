@@ -16,7 +16,7 @@
 #![allow(non_snake_case)]
 
 use crate::checks::{check_finite, check_shape, max_real_part_schur, schur};
-use crate::decoupling::Partition;
+use crate::decoupling::Blocks;
 use crate::dense::{mul, symmetrize, Op};
 use crate::dims::{Mat, StateAlloc, StateDim};
 use crate::error::{Result, SdreError};
@@ -321,7 +321,7 @@ where
     b2: OVector<(usize, usize), D>,
     /// Independent subsystems of `A` (`decoupling.rs`), when it has more
     /// than one and `decouple` is set.
-    split: Option<Split>,
+    split: Option<Blocks<Sub>>,
     decouple: bool,
     /// `U`, `T`, `d`, `dinv` hold the whole factorisation (assembled lazily
     /// from the components' after a split factorisation).
@@ -330,58 +330,11 @@ where
     tr_valid: bool,
 }
 
-/// Per-component factorisations of a block-diagonal (after permutation) `A`.
-#[derive(Clone, Debug)]
-struct Split {
-    part: Partition,
-    /// Solvers by component size, reused when the partition changes.
-    pool: Vec<Sub>,
-    /// Pool index of each component.
-    active: Vec<usize>,
-}
-
 #[derive(Clone, Debug)]
 struct Sub {
     solver: LyapunovSolver<Dyn>,
     c: DMatrix<f64>,
     x: DMatrix<f64>,
-}
-
-impl Split {
-    fn new(n: usize) -> Self {
-        Self {
-            part: Partition::new(n),
-            pool: Vec::new(),
-            active: Vec::with_capacity(n),
-        }
-    }
-
-    /// Point `active` at one pool solver per component (sizes must match),
-    /// creating solvers for sizes not seen before (the only allocation).
-    fn assign(&mut self) -> Result<()> {
-        self.active.clear();
-        for c in 0..self.part.count() {
-            let k = self.part.states(c).len();
-            let free = (0..self.pool.len())
-                .find(|i| self.pool[*i].c.nrows() == k && !self.active.contains(i));
-            let i = match free {
-                Some(i) => i,
-                None => {
-                    let mut stable = DMatrix::zeros(k, k);
-                    stable.fill_diagonal(-1.0);
-                    let solver = LyapunovSolver::with_decoupling(&stable, false)?;
-                    self.pool.push(Sub {
-                        solver,
-                        c: stable.clone(),
-                        x: stable,
-                    });
-                    self.pool.len() - 1
-                }
-            };
-            self.active.push(i);
-        }
-        Ok(())
-    }
 }
 
 impl<D: StateDim> LyapunovSolver<D>
@@ -403,7 +356,7 @@ where
         }
         let mut s = Self::with_decoupling(&stable, false)?;
         s.decouple = true;
-        s.split = Some(Split::new(n));
+        s.split = Some(Blocks::new(n));
         Ok(s)
     }
 
@@ -427,7 +380,7 @@ where
             tr_valid: false,
         };
         if decouple {
-            s.split = Some(Split::new(n));
+            s.split = Some(Blocks::new(n));
         }
         s.refactor(A)?;
         Ok(s)
@@ -445,12 +398,21 @@ where
         check_shape("A", A, n, n)?;
         check_finite("A", A)?;
         if self.decouple && n > 1 {
-            let split = self.split.get_or_insert_with(|| Split::new(n));
-            let changed = split.part.update(&[A.as_slice()]);
-            if split.part.count() > 1 {
-                if changed || split.active.is_empty() {
-                    split.assign()?;
-                }
+            let split = self.split.get_or_insert_with(|| Blocks::new(n));
+            let several = split.split(
+                &[A.as_slice()],
+                |sub: &Sub| sub.c.nrows(),
+                |k| {
+                    let mut stable = DMatrix::zeros(k, k);
+                    stable.fill_diagonal(-1.0);
+                    Ok::<_, SdreError>(Sub {
+                        solver: LyapunovSolver::<Dyn>::with_decoupling(&stable, false)?,
+                        c: stable.clone(),
+                        x: stable,
+                    })
+                },
+            )?;
+            if several {
                 return self.refactor_split(A);
             }
         }
@@ -480,9 +442,9 @@ where
         };
         self.assembled = false;
         self.tr_valid = false;
-        for c in 0..split.part.count() {
-            let sub = &mut split.pool[split.active[c]];
-            split.part.gather(c, A.as_slice(), sub.c.as_mut_slice());
+        for c in 0..split.count() {
+            let (part, sub) = split.block_mut(c);
+            part.gather(c, A.as_slice(), sub.c.as_mut_slice());
             sub.solver.refactor(&sub.c)?;
         }
         Ok(())
@@ -505,8 +467,8 @@ where
             *t = 0.0;
         }
         let mut off = 0;
-        for c in 0..split.part.count() {
-            let sub = &split.pool[split.active[c]];
+        for c in 0..split.count() {
+            let sub = split.block(c);
             let states = split.part.states(c);
             let k = states.len();
             let (u, t) = (&sub.solver.U, &sub.solver.T);
@@ -537,8 +499,8 @@ where
     /// Largest real part of the eigenvalues of the factored matrix (free from the Schur form).
     pub fn max_real_part(&self) -> f64 {
         match self.split.as_ref() {
-            Some(split) if !self.assembled && split.part.count() > 1 => (0..split.part.count())
-                .map(|c| split.pool[split.active[c]].solver.max_real_part())
+            Some(split) if !self.assembled && split.count() > 1 => (0..split.count())
+                .map(|c| split.block(c).solver.max_real_part())
                 .fold(f64::NEG_INFINITY, f64::max),
             _ => max_real_part_schur(&self.T),
         }
@@ -595,13 +557,13 @@ where
         // Decoupled A and a right-hand side with the same blocks: solve
         // block by block (the solution has the blocks' structure).
         if let Some(split) = self.split.as_mut() {
-            if split.part.count() > 1 && split.part.is_block_diagonal(C.as_slice()) {
+            if split.count() > 1 && split.part.is_block_diagonal(C.as_slice()) {
                 X.iter_mut().for_each(|x| *x = 0.0);
-                for c in 0..split.part.count() {
-                    let sub = &mut split.pool[split.active[c]];
-                    split.part.gather(c, C.as_slice(), sub.c.as_mut_slice());
+                for c in 0..split.count() {
+                    let (part, sub) = split.block_mut(c);
+                    part.gather(c, C.as_slice(), sub.c.as_mut_slice());
                     sub.solver.solve_impl(&sub.c, &mut sub.x, transposed)?;
-                    split.part.scatter(c, sub.x.as_slice(), X.as_mut_slice());
+                    part.scatter(c, sub.x.as_slice(), X.as_mut_slice());
                 }
                 return Ok(());
             }

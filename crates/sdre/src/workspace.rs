@@ -11,7 +11,7 @@ use crate::checks::{
     asymmetry, care_residual_into, certify_hurwitz, diagnose, max_real_eigenvalue,
     StabilityCertificate,
 };
-use crate::decoupling::Partition;
+use crate::decoupling::Blocks;
 use crate::dense::{fro, symmetrize};
 use crate::dims::{InputAlloc, Mat, StateAlloc, StateDim};
 use crate::error::{Result, SdreError};
@@ -191,7 +191,8 @@ where
     /// Scratch: the iterate, and the refined iterate / certificate matrix.
     kw: Mat<D>,
     kr: Mat<D>,
-    split: Option<Split>,
+    /// Solvers of the independent subsystems.
+    split: Option<Blocks<Sub>>,
     decouple: bool,
 }
 
@@ -211,16 +212,6 @@ where
     Predicted(&'a Mat<D>),
 }
 
-/// Solvers of the independent subsystems.
-#[derive(Clone, Debug)]
-struct Split {
-    part: Partition,
-    /// Solvers by subsystem size, reused when the partition changes.
-    pool: Vec<Sub>,
-    /// Pool index of each subsystem.
-    active: Vec<usize>,
-}
-
 #[derive(Clone, Debug)]
 struct Sub {
     solver: CareSolver<Dyn>,
@@ -228,43 +219,21 @@ struct Sub {
     k0: DMatrix<f64>,
 }
 
-impl Split {
-    fn new(n: usize) -> Self {
-        Self {
-            part: Partition::new(n),
-            pool: Vec::new(),
-            active: Vec::with_capacity(n),
-        }
-    }
-
-    /// One pool solver per subsystem (creating solvers for new sizes).
-    fn assign(&mut self, settings: Settings) -> Result<()> {
-        self.active.clear();
-        for c in 0..self.part.count() {
-            let k = self.part.states(c).len();
-            let free = (0..self.pool.len())
-                .find(|i| self.pool[*i].k0.nrows() == k && !self.active.contains(i));
-            let i = match free {
-                Some(i) => i,
-                None => {
-                    let mut solver = CareSolver::<Dyn>::new(k, settings)?;
-                    solver.no_decoupling();
-                    let z = DMatrix::zeros(k, k);
-                    self.pool.push(Sub {
-                        solver,
-                        p: RiccatiProblem {
-                            A: z.clone(),
-                            S: z.clone(),
-                            Q: z.clone(),
-                        },
-                        k0: z,
-                    });
-                    self.pool.len() - 1
-                }
-            };
-            self.active.push(i);
-        }
-        Ok(())
+impl Sub {
+    /// The solver of a `k`-state subsystem (which does not split again).
+    fn new(k: usize, settings: Settings) -> Result<Self> {
+        let mut solver = CareSolver::<Dyn>::new(k, settings)?;
+        solver.no_decoupling();
+        let z = DMatrix::zeros(k, k);
+        Ok(Sub {
+            solver,
+            p: RiccatiProblem {
+                A: z.clone(),
+                S: z.clone(),
+                Q: z.clone(),
+            },
+            k0: z,
+        })
     }
 }
 
@@ -294,7 +263,7 @@ where
             warm: false,
             kw: Mat::<D>::zeros_generic(d, d),
             kr: Mat::<D>::zeros_generic(d, d),
-            split: Some(Split::new(n)),
+            split: Some(Blocks::new(n)),
             decouple: true,
         })
     }
@@ -391,14 +360,13 @@ where
     pub(crate) fn run(&mut self, p: &RiccatiProblem<D>, start: Start<'_, D>) -> Result<CareReport> {
         if self.decouple && self.n > 1 {
             let settings = self.settings;
-            let split = self.split.get_or_insert_with(|| Split::new(p.n()));
-            let changed = split
-                .part
-                .update(&[p.A.as_slice(), p.S.as_slice(), p.Q.as_slice()]);
-            if split.part.count() > 1 {
-                if changed || split.active.is_empty() {
-                    split.assign(settings)?;
-                }
+            let split = self.split.get_or_insert_with(|| Blocks::new(p.n()));
+            let several = split.split(
+                &[p.A.as_slice(), p.S.as_slice(), p.Q.as_slice()],
+                |sub: &Sub| sub.k0.nrows(),
+                |k| Sub::new(k, settings),
+            )?;
+            if several {
                 return self.run_split(p, start);
             }
         }
@@ -431,12 +399,11 @@ where
         if matches!(start, Start::Cold) {
             self.warm = false;
         }
-        let count = split.part.count();
+        let count = split.count();
         let mut all: Option<CareReport> = None;
         let mut lyapunov = 0;
         for c in 0..count {
-            let sub = &mut split.pool[split.active[c]];
-            let part = &split.part;
+            let (part, sub) = split.block_mut(c);
             part.gather(c, p.A.as_slice(), sub.p.A.as_mut_slice());
             part.gather(c, p.S.as_slice(), sub.p.S.as_mut_slice());
             part.gather(c, p.Q.as_slice(), sub.p.Q.as_mut_slice());
@@ -472,10 +439,9 @@ where
             *x = 0.0;
         }
         for c in 0..count {
-            let sub = &split.pool[split.active[c]];
             split
                 .part
-                .scatter(c, sub.solver.K.as_slice(), self.K.as_mut_slice());
+                .scatter(c, split.block(c).solver.K.as_slice(), self.K.as_mut_slice());
         }
         self.warm = true;
         finish_split(report, count, lyapunov, p, &self.K)
