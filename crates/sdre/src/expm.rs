@@ -394,6 +394,11 @@ where
         // is first scaled to that norm (those squarings would be needed
         // anyway unless A is extremely non-normal).
         let mut norm = norm1_slice(self.a.as_slice(), n);
+        if !norm.is_finite() {
+            return Err(SdreError::NonFinite {
+                name: "scale * A (overflow)",
+            });
+        }
         let mut s0 = 0u32;
         if norm > MAX_UNSCALED_NORM {
             s0 = (norm / MAX_UNSCALED_NORM).log2().ceil() as u32;

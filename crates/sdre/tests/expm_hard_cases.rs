@@ -381,9 +381,17 @@ fn large_norm_matrices() {
     let A = mat(&[&[-1e40, 1e40 - 1.0], &[0.0, -1.0]]);
     let em1 = (-1f64).exp();
     check("norm 1e40", &A, &mat(&[&[0.0, em1], &[0.0, em1]]), 1e-13);
-    // A growing exponential that overflows is an error, not inf.
+    // A growing exponential that overflows is an error, not inf; so is a
+    // scale that overflows the matrix.
     let A = mat(&[&[800.0, 1.0], &[0.0, 1.0]]);
     assert!(matches!(expm(&A), Err(SdreError::NonFinite { .. })));
+    let A = mat(&[&[1e300, 1.0], &[-1.0, 0.0]]);
+    let mut w = Expm::<Dyn>::new(2);
+    let mut X = A.clone();
+    assert!(matches!(
+        w.compute(&A, 1e10, &mut X),
+        Err(SdreError::NonFinite { .. })
+    ));
 }
 
 #[test]
