@@ -13,21 +13,35 @@ The cycles come from two models of the SAM3X8E at 84 MHz, whose flash needs
 FWS = 4 wait states (a read takes FWS + 1 cycles):
 
   core     Cortex-M3 cycles per instruction at zero wait states (Cortex-M3
-           TRM, "Instruction timings"): 1, loads and stores 2 (1 when they
-           follow another single load or store and do not use its result as
-           their address), LDM/STM/PUSH/POP 1 + N, LDRD/STRD 3, a taken
-           branch 1 + P, TBB/TBH 2 + P, a load to PC 2 + P, POP with PC
-           1 + N + P, MLA/MLS 2, long multiplies 5, divides 12; an
-           instruction whose IT condition fails 1; an unaligned access one
-           cycle more per extra bus word. P, the pipeline refill, is 1 to 3
-           cycles (TRM): 2 in the realistic model, 3 in the worst case.
+           TRM, ARM DDI 0337, "Instruction timings", the table and the
+           notes on pairing load and store instructions that follow it):
+           1; single loads and stores 2; LDM/STM/PUSH/POP 1 + N; LDRD/STRD
+           3; a taken branch 1 + P; MLA/MLS 2, long multiplies 5, divides
+           12; an instruction whose IT condition fails 1; an unaligned
+           access one cycle more per extra bus word. The notes add:
+           "STR Rx,[Ry,#imm] is always one cycle" (the write buffer takes
+           the data; with no writeback, register offset or PC base), except
+           in the worst case, where the write buffer is full and it takes
+           2; a load or store after a single load (LDR, LDRB, ...) whose
+           result does not form its address is one cycle less ("LDR [any]
+           are pipelined when possible"; nothing is pipelined after a
+           store, nor around LDRD/STRD); any load or store whose address
+           uses the result of the data operation just before it one cycle
+           more ("no forwarding path"); LDR PC,[any] is 2 + 3 ("at least
+           five cycles"), TBB/TBH 2 for the load + 1 for the add + 3 ("at
+           least six cycles"); LDR Rx,[PC,#imm] one cycle more in the worst
+           case ("might add a cycle because of contention with the fetch
+           unit"). P, the pipeline refill of other branches, POP with PC
+           among them (1 + N + P), is 1 to 3 cycles (TRM): 2 in the
+           realistic model, 3 in the worst case.
   flash    the Enhanced Embedded Flash Controller (SAM3X/SAM3A datasheet,
            EEFC, "Read Operations"): the flash is read 128 bits (one
            16-byte line) at a time in FWS + 1 cycles. Realistic: two
            128-bit code buffers, the line being executed and the next one,
            prefetched as soon as the core enters a line (sequential code
            optimisation), so a sequential line change stalls only until
-           that prefetch is done and a jump to a line in neither buffer
+           that prefetch is done (FWS cycles after it started, as a demand
+           fetch stalls FWS cycles) and a jump to a line in neither buffer
            stalls FWS cycles; one 128-bit data buffer, so a flash data read
            (literal pool, const table, TBB/TBH table) stalls FWS cycles
            unless it is in the line of the previous flash data read. Worst
@@ -71,6 +85,17 @@ COND = ("eq", "ne", "cs", "hs", "cc", "lo", "mi", "pl", "vs", "vc", "hi", "ls", 
         "gt", "le", "al")
 LOADS = {"ldr": 4, "ldrb": 1, "ldrh": 2, "ldrsb": 1, "ldrsh": 2, "ldrex": 4}
 STORES = {"str": 4, "strb": 1, "strh": 2}
+DATA_OPS = {"add", "adc", "sub", "sbc", "rsb", "and", "orr", "orn", "eor", "bic", "mvn", "mov",
+            "lsl", "lsr", "asr", "ror", "rrx", "mul", "mla", "mls", "cmp", "cmn", "tst", "teq",
+            "uxtb", "uxth", "sxtb", "sxth", "ubfx", "sbfx", "bfi", "bfc", "clz", "rev", "rev16",
+            "revsh", "neg", "movw", "movt", "adr", "rbit", "ssat", "usat"}
+MULTIPLE = ("ldm", "ldmia", "ldmfd", "ldmdb", "stm", "stmia", "stmdb", "stmea")
+# Not data operations: no register result that a later address could wait for.
+NOT_DATA = {"cmp", "cmn", "tst", "teq", "it", "nop", "b", "bl", "bx", "blx", "cbz", "cbnz",
+            "tbb", "tbh", "ldrd", "strd", "push", "pop", "dmb", "dsb", "isb", "wfi", "wfe",
+            "bkpt", "svc", "cpsid", "cpsie", "msr"} | set(MULTIPLE) | set(LOADS) | set(STORES)
+# STR Rt, [Rn] or [Rn, #imm]: an immediate offset, no writeback
+STORE_IMM = re.compile(r"^\w+, \[\w+(?:, #-?\w+)?\]$")
 BASES = sorted(
     set(LOADS) | set(STORES)
     | {"ldrd", "strd", "ldm", "ldmia", "ldmdb", "ldmfd", "stm", "stmia", "stmdb", "stmea",
@@ -93,6 +118,11 @@ class Insn:
     flash_reads: list = field(default_factory=list)  # data addresses read from flash
     addr_regs: set = field(default_factory=set)  # registers forming its address
     loaded: set = field(default_factory=set)  # registers it loads
+    load: bool = False  # a single load (LDR, LDRB, ...) that executed
+    store_imm: bool = False  # a single store with an immediate offset, no writeback
+    written: set = field(default_factory=set)  # registers a data operation wrote
+    refill: int = 0  # the least pipeline refill when it branches (blocking operations)
+    pc_literal: bool = False  # a load relative to the PC
 
 
 class ModelError(Exception):
@@ -109,6 +139,9 @@ def base_mnemonic(mnem):
             return b, ""
         if m.startswith(b) and m[len(b):] in COND:
             return b, m[len(b):]
+    # a data operation in an IT block: 'lsreq', 'eorne', 'addseq'
+    if m[-2:] in COND and (m[:-2] in DATA_OPS or m[:-3] in DATA_OPS and m[-3] == "s"):
+        return m[:-2], m[-2:]
     return m, ""
 
 
@@ -275,7 +308,7 @@ def classify(win, insns):
         elif base in ("ldrd", "strd"):
             core = 3
         elif base in ("tbb", "tbh"):
-            core = 2
+            core = 3  # the load 2, the add 1 (TRM: "at least six cycles" with the refill)
         elif single:
             core = 2
         elif base in ("mla", "mls"):
@@ -293,12 +326,25 @@ def classify(win, insns):
         if any(a < FLASH_END for a, _, load in acc if not load):
             raise ModelError(f"'{mnem} {ops}' at {pc:#x} writes to flash")
         addr_regs = set()
-        if single and "[" in ops:
+        if base in ("push", "pop"):
+            addr_regs = {13}
+        elif base in MULTIPLE:
+            addr_regs = {REG[ops.split(",")[0].strip().rstrip("!")]}
+        elif "[" in ops and (single or base in ("ldrd", "strd", "tbb", "tbh")):
             addr_regs = {REG[x.strip()] for x in re.findall(r"\b(r\d+|sb|sl|fp|ip|sp|lr)\b",
                                                               ops[ops.index("["):])}
         bus_words = sum(1 + ((addr + sz - 1) >> 2) - (addr >> 2) for addr, sz, _ in acc)
+        written = set()
+        if executes and base not in NOT_DATA and not acc:
+            dests = ops.split(",")[:2 if base in ("umull", "smull", "umlal", "smlal") else 1]
+            written = {REG[d.strip()] for d in dests if d.strip() in REG}
         out.append(Insn(pc, size, core, taken, after_jump, single and executes, bus_words,
-                        flash_reads, addr_regs, set(loaded)))
+                        flash_reads, addr_regs, set(loaded),
+                        load=executes and base in LOADS,
+                        store_imm=executes and base in STORES and bool(STORE_IMM.match(ops)),
+                        written=written,
+                        refill=3 if base in ("tbb", "tbh") or 15 in loaded and single else 0,
+                        pc_literal=executes and single and "[pc" in ops))
         after_jump = taken
     return out
 
@@ -335,7 +381,11 @@ def model(ins, fws, p, realistic):
                 s = max(0, nxt_ready - t) if line == nxt else fws
                 t += s
                 stalls_code += s
-                cur, nxt, nxt_ready = line, line + 1, t + fws + 1
+                # the prefetch of the next line starts now and, like a
+                # demand fetch (FWS stall cycles, the read's last cycle
+                # overlapping the instruction's own), costs FWS cycles:
+                # so that no stall remains at FWS = 0
+                cur, nxt, nxt_ready = line, line + 1, t + fws
             else:
                 if line != prev_line or (i == 0 and x.after_jump):
                     t += fws
@@ -349,10 +399,16 @@ def model(ins, fws, p, realistic):
             t += fws
             stalls_data += fws
             dline = line
-        c = x.core + (p if x.taken else 0)
-        if (realistic and x.single and prev is not None and prev.single
-                and not (x.addr_regs & prev.loaded)):
-            c -= 1  # pipelined with the previous load or store
+        c = x.core + (max(p, x.refill) if x.taken else 0)
+        if realistic and x.store_imm:
+            c -= 1  # STR Rt, [Rn, #imm] is one cycle (the write buffer takes the data)
+        elif (realistic and x.single and prev is not None and prev.load
+              and not (x.addr_regs & prev.loaded)):
+            c -= 1  # pipelined with the load before it
+        if prev is not None and x.addr_regs & prev.written:
+            c += 1  # its address waits for the data operation just before it
+        if not realistic and x.pc_literal:
+            c += 1  # the literal load contends with the fetch unit
         t += c
         prev = x
         each.append(t - t0)
