@@ -5,6 +5,8 @@
 
 #include <string.h>
 
+CA_OPTIMIZE_FOR_SPEED
+
 void ca_device_default_config(ca_device_config *cfg)
 {
     cfg->fw_major = CA_FW_MAJOR;
@@ -28,6 +30,8 @@ void ca_device_init(ca_device *d, const ca_device_config *cfg)
     d->fault = CA_FAULT_NONE;
 }
 
+/* The next reply, its header filled in; the caller sets every field of the
+ * body member of its type. */
 static ca_msg *push(ca_device *d, ca_replies *r, uint32_t now_us, uint8_t type)
 {
     ca_msg *m;
@@ -35,7 +39,6 @@ static ca_msg *push(ca_device *d, ca_replies *r, uint32_t now_us, uint8_t type)
         return NULL;
     }
     m = &r->msg[r->count++];
-    memset(m, 0, sizeof *m);
     m->version = CA_PROTO_VERSION;
     m->type = type;
     m->seq = d->tx_seq++;

@@ -7,16 +7,27 @@
 
 #include <string.h>
 
-/* CRC-32C by a 256-entry table for the reflected polynomial 0x82F63B78:
- * entry i is the CRC register after shifting byte i through eight rounds.
- * The table is computed on the first call, into RAM: on the Due, constant
- * data stays in flash, where each read of the table (one per message byte,
- * at an index no buffer can predict) waits for the flash; in SRAM (1 KB of
- * the 96 KB) it is read without wait states. The result is checked against
- * the CRC-32C check value, the RFC 3720 vectors and the bitwise definition
- * by firmware/test/test_protocol.c. */
+CA_OPTIMIZE_FOR_SPEED
+
+/* CRC-32C by slicing-by-4 (four 256-entry tables, 4 KB) for the reflected
+ * polynomial 0x82F63B78. Entry i of table 0 is the CRC register after
+ * shifting byte i through eight rounds; entry i of table k is entry i of
+ * table k - 1 shifted through one more byte of zeros. With them the loop
+ * takes four bytes a turn: the register XOR the next four bytes (as a
+ * little-endian word) gives four independent lookups, one per byte, the
+ * first byte in table 3, the last in table 0. The bytes before the first
+ * 4-byte boundary and those after the last go one at a time through
+ * table 0, so that every word load is aligned.
+ *
+ * The tables are computed on the first call, into RAM: on the Due,
+ * constant data stays in flash, where each read of a table (four per four
+ * message bytes, at indices no buffer can predict) waits for the flash; in
+ * SRAM (4 KB of the 96 KB) they are read without wait states. The result is
+ * checked against the CRC-32C check value, the RFC 3720 vectors and the
+ * bitwise definition by firmware/test/test_protocol.c, at every alignment
+ * and length. */
 #define CRC32C_POLY 0x82F63B78u
-static uint32_t crc32c_table[256];
+static uint32_t crc32c_table[4][256];
 static bool crc32c_table_ready;
 
 static void crc32c_fill_table(void)
@@ -27,28 +38,53 @@ static void crc32c_fill_table(void)
         for (k = 0; k < 8u; k++) {
             c = (c & 1u) ? (c >> 1) ^ CRC32C_POLY : c >> 1;
         }
-        crc32c_table[i] = c;
+        crc32c_table[0][i] = c;
+    }
+    for (k = 1; k < 4u; k++) {
+        for (i = 0; i < 256u; i++) {
+            uint32_t c = crc32c_table[k - 1u][i];
+            crc32c_table[k][i] = crc32c_table[0][c & 0xFFu] ^ (c >> 8);
+        }
     }
     crc32c_table_ready = true;
 }
 
+/* The four bytes at p, which is 4-byte aligned, as a little-endian word:
+ * GCC turns this into one word load on a little-endian target. */
+static uint32_t load_le32_aligned(const uint8_t *p)
+{
+#if defined(__GNUC__)
+    p = (const uint8_t *)__builtin_assume_aligned(p, 4);
+#endif
+    return (uint32_t)p[0] | ((uint32_t)p[1] << 8) | ((uint32_t)p[2] << 16) |
+           ((uint32_t)p[3] << 24);
+}
+
 CA_RAMFUNC uint32_t ca_crc32c(const uint8_t *data, size_t len)
 {
+    const uint32_t *const t0 = crc32c_table[0], *const t1 = crc32c_table[1];
+    const uint32_t *const t2 = crc32c_table[2], *const t3 = crc32c_table[3];
     uint32_t c = 0xFFFFFFFFu;
     const uint8_t *end = data + len;
     if (!crc32c_table_ready) {
         crc32c_fill_table();
     }
-    /* four bytes per turn of the loop, then the rest one by one */
-    while ((size_t)(end - data) >= 4u) {
-        c = crc32c_table[(c ^ data[0]) & 0xFFu] ^ (c >> 8);
-        c = crc32c_table[(c ^ data[1]) & 0xFFu] ^ (c >> 8);
-        c = crc32c_table[(c ^ data[2]) & 0xFFu] ^ (c >> 8);
-        c = crc32c_table[(c ^ data[3]) & 0xFFu] ^ (c >> 8);
-        data += 4;
+    /* up to the first 4-byte boundary, one byte at a time */
+    while (data != end && ((uintptr_t)data & 3u) != 0) {
+        c = t0[(c ^ *data++) & 0xFFu] ^ (c >> 8);
     }
+    /* four bytes per turn of the loop */
+    {
+        const uint8_t *const words_end = data + ((size_t)(end - data) & ~(size_t)3u);
+        while (data != words_end) {
+            uint32_t x = c ^ load_le32_aligned(data);
+            c = t3[x & 0xFFu] ^ t2[(x >> 8) & 0xFFu] ^ t1[(x >> 16) & 0xFFu] ^ t0[x >> 24];
+            data += 4;
+        }
+    }
+    /* the rest */
     while (data != end) {
-        c = crc32c_table[(c ^ *data++) & 0xFFu] ^ (c >> 8);
+        c = t0[(c ^ *data++) & 0xFFu] ^ (c >> 8);
     }
     return c ^ 0xFFFFFFFFu;
 }
@@ -62,18 +98,42 @@ static uint8_t *cobs_block_limit(uint8_t *code_p, uint8_t *d_end)
     return (size_t)(d_end - code_p) > 0xFFu ? code_p + 0xFF : d_end;
 }
 
+/* COBS-encodes in place the n bytes at buf + 1, n <= 254: such input has
+ * no full block, so its encoding is a code byte, buf[0], then the bytes
+ * themselves with each zero replaced by its block's code, the distance to
+ * the next zero (or to the end). The loop runs from the end, so that each
+ * zero it meets takes the distance to the zero found before it; it only
+ * reads the nonzero bytes. */
+CA_RAMFUNC static void cobs_stuff(uint8_t *buf, size_t n)
+{
+    uint8_t *const first = buf + 1;
+    uint8_t *p = first + n, *next = p;
+    while (p != first) {
+        if (*--p == 0) {
+            *p = (uint8_t)(next - p);
+            next = p;
+        }
+    }
+    *buf = (uint8_t)(next - buf);
+}
+
 /* Each block is a code byte and a run of up to 254 nonzero bytes; the code
  * is the run's length + 1, and a code below 0xFF stands for a zero after
- * the run. The loop's common case is one more nonzero byte with the block
- * below its limit (cobs_block_limit); a zero, a full block or a full dst
- * take the slower path. Returns 0 when the encoding does not fit in cap
- * bytes. */
-CA_RAMFUNC size_t ca_cobs_encode(const uint8_t *src, size_t len, uint8_t *dst, size_t cap)
+ * the run. Returns 0 when the encoding does not fit in cap bytes. Input of
+ * up to 254 bytes (every message) is copied one byte on and stuffed in
+ * place (cobs_stuff); longer input takes the general loop, which also
+ * closes a block at 254 bytes and stops at the end of dst. */
+size_t ca_cobs_encode(const uint8_t *src, size_t len, uint8_t *dst, size_t cap)
 {
     const uint8_t *s = src;
     const uint8_t *const s_end = src + len;
     uint8_t *const d_end = dst + cap;
     uint8_t *code_p = dst, *d = dst + 1, *lim;
+    if (len <= 0xFEu && cap > len) {
+        memcpy(dst + 1, src, len);
+        cobs_stuff(dst, len);
+        return len + 1u;
+    }
     if (cap < 1) {
         return 0;
     }
@@ -112,7 +172,7 @@ CA_RAMFUNC size_t ca_cobs_encode(const uint8_t *src, size_t len, uint8_t *dst, s
     return (size_t)(d - dst);
 }
 
-CA_RAMFUNC ca_err ca_cobs_decode(const uint8_t *src, size_t len, uint8_t *dst, size_t cap,
+ca_err ca_cobs_decode(const uint8_t *src, size_t len, uint8_t *dst, size_t cap,
                       size_t *out_len)
 {
     size_t r = 0, w = 0;
@@ -296,25 +356,31 @@ size_t ca_encode(const ca_msg *m, uint8_t *buf, size_t cap)
     return n;
 }
 
+/* The message is encoded at buf + 1 and COBS-encoded where it lies: a
+ * message (at most CA_MAX_MESSAGE_LEN bytes, at most 254) becomes its code
+ * byte and its own bytes, zeros replaced, then the delimiter. */
+typedef char ca_message_fits_in_one_cobs_block[CA_MAX_MESSAGE_LEN <= 254u ? 1 : -1];
 size_t ca_encode_frame(const ca_msg *m, uint8_t *buf, size_t cap)
 {
-    uint8_t raw[CA_MAX_MESSAGE_LEN];
-    size_t n = ca_encode(m, raw, sizeof raw), e;
-    if (n == 0 || cap < 2) {
+    size_t n;
+    if (cap < 2) {
         return 0;
     }
-    e = ca_cobs_encode(raw, n, buf, cap - 1u);
-    if (e == 0) {
+    n = ca_encode(m, buf + 1, cap - 2u);
+    if (n == 0) {
         return 0;
     }
-    buf[e] = 0;
-    return e + 1u;
+    cobs_stuff(buf, n);
+    buf[n + 1u] = 0;
+    return n + 2u;
 }
 
+/* Every check comes before the first write to *out; the fields are then
+ * read from buf straight into it. */
 ca_err ca_decode(const uint8_t *buf, size_t len, ca_msg *out)
 {
     const uint8_t *p = buf + CA_HEADER_LEN;
-    ca_msg m;
+    uint8_t version, type;
     size_t want;
     int j;
     if (len < CA_MIN_MESSAGE_LEN) {
@@ -323,14 +389,11 @@ ca_err ca_decode(const uint8_t *buf, size_t len, ca_msg *out)
     if (ca_crc32c(buf, len - CA_CRC_LEN) != get_u32(buf + len - CA_CRC_LEN)) {
         return CA_ERR_BAD_CRC;
     }
-    memset(&m, 0, sizeof m);
-    m.version = buf[0];
-    m.type = buf[1];
-    m.seq = get_u16(buf + 2);
-    m.timestamp_us = get_u32(buf + 4);
-    want = ca_message_len(m.type);
-    if (m.type != CA_MSG_HELLO && m.type != CA_MSG_HELLO_ACK &&
-        CA_VERSION_MAJOR(m.version) != CA_PROTO_MAJOR) {
+    version = buf[0];
+    type = buf[1];
+    want = ca_message_len(type);
+    if (type != CA_MSG_HELLO && type != CA_MSG_HELLO_ACK &&
+        CA_VERSION_MAJOR(version) != CA_PROTO_MAJOR) {
         return CA_ERR_VERSION;
     }
     if (want == 0) {
@@ -339,12 +402,16 @@ ca_err ca_decode(const uint8_t *buf, size_t len, ca_msg *out)
     if (len != want) {
         return CA_ERR_BAD_LENGTH;
     }
-    switch (m.type) {
+    out->version = version;
+    out->type = type;
+    out->seq = get_u16(buf + 2);
+    out->timestamp_us = get_u32(buf + 4);
+    switch (type) {
     case CA_MSG_HELLO:
-        m.body.hello.host_id = get_u32(p);
+        out->body.hello.host_id = get_u32(p);
         break;
     case CA_MSG_HELLO_ACK: {
-        ca_hello_ack *a = &m.body.hello_ack;
+        ca_hello_ack *a = &out->body.hello_ack;
         a->result = p[0];
         a->fw_major = p[1];
         a->fw_minor = p[2];
@@ -359,11 +426,11 @@ ca_err ca_decode(const uint8_t *buf, size_t len, ca_msg *out)
     }
     case CA_MSG_COMMAND:
         for (j = 0; j < CA_JOINTS; j++) {
-            m.body.command.duty[j] = bits_i16(get_u16(p + 2 * j));
+            out->body.command.duty[j] = bits_i16(get_u16(p + 2 * j));
         }
         break;
     case CA_MSG_TELEMETRY: {
-        ca_telemetry *t = &m.body.telemetry;
+        ca_telemetry *t = &out->body.telemetry;
         t->ack_seq = get_u16(p);
         t->status = get_u16(p + 2);
         t->fault_code = p[4];
@@ -379,17 +446,16 @@ ca_err ca_decode(const uint8_t *buf, size_t len, ca_msg *out)
         break;
     }
     case CA_MSG_FAULT:
-        m.body.fault.code = p[0];
-        m.body.fault.detail = get_u32(p + 1);
+        out->body.fault.code = p[0];
+        out->body.fault.detail = get_u32(p + 1);
         break;
     case CA_MSG_PING:
     case CA_MSG_PONG:
-        m.body.ping.nonce = get_u32(p);
+        out->body.ping.nonce = get_u32(p);
         break;
-    default:
+    default: /* Arm, Disarm: no payload */
         break;
     }
-    *out = m;
     return CA_OK;
 }
 
@@ -418,54 +484,76 @@ void ca_framer_init(ca_framer *f)
     memset(f, 0, sizeof *f);
 }
 
-/* The end of a frame (its 0x00 delimiter): f->raw[0..len) is decoded. */
-static ca_frame_event framer_end(ca_framer *f, size_t len)
+/* The end of a frame (its 0x00 delimiter), with raw wire bytes, a block
+ * still owed run data bytes and out_len bytes decoded. */
+static ca_frame_event framer_end(ca_framer *f, size_t raw, size_t run, size_t out_len)
 {
-    bool overflow = f->overflow;
-    f->raw_len = 0;
-    f->overflow = false;
-    if (overflow) {
+    if (f->overflow) {
+        f->overflow = false;
         f->oversize++;
+        f->out_len = 0;
         return CA_FRAME_ERR_OVERSIZE;
     }
-    if (len == 0) {
+    if (raw == 0) {
         return CA_FRAME_NONE;
     }
-    if (ca_cobs_decode(f->raw, len, f->out, sizeof f->out, &f->out_len) != CA_OK) {
-        f->cobs_errors++;
+    if (run != 0) {
+        f->cobs_errors++; /* a block runs past the end of the frame */
         f->out_len = 0;
         return CA_FRAME_ERR_COBS;
     }
+    f->out_len = out_len;
     f->frames++;
     return CA_FRAME_READY;
 }
 
+/* COBS decoding as the bytes arrive: a code byte b opens a block of b - 1
+ * data bytes, which are copied to out. Every block before the last stands
+ * for a zero after its data, so each code byte but the frame's first puts
+ * a zero first. (A block of code 0xFF stands for none, but its 254 data
+ * bytes make a frame longer than CA_MAX_FRAME_LEN: it ends as an oversize
+ * frame or, cut short, as a COBS error, and its zero is never seen.) A
+ * frame of at most CA_MAX_FRAME_LEN wire bytes decodes to at most one byte
+ * fewer, so out (CA_MAX_MESSAGE_LEN) holds it. */
+typedef char ca_frame_shorter_than_a_full_cobs_block[CA_MAX_FRAME_LEN < 255u ? 1 : -1];
 CA_RAMFUNC size_t ca_framer_push_bytes(ca_framer *f, const uint8_t *bytes, size_t n,
                                        ca_frame_event *ev)
 {
-    const uint8_t *p = bytes, *end = bytes + n;
-    uint8_t *w = f->raw + f->raw_len;
-    uint8_t *const w_end = f->raw + CA_MAX_FRAME_LEN;
+    const uint8_t *p = bytes, *const end = bytes + n;
+    size_t raw = f->raw_len, run = f->run;
+    uint8_t *w = f->out + (raw != 0 ? f->out_len : 0u);
     *ev = CA_FRAME_NONE;
-    if (n == 0) {
-        return 0;
-    }
-    do { /* tested at the bottom: one taken branch per byte of a frame */
+    while (p != end) {
         uint8_t b = *p++;
         if (b == 0) {
-            *ev = framer_end(f, (size_t)(w - f->raw));
-            w = f->raw;
+            *ev = framer_end(f, raw, run, (size_t)(w - f->out));
+            raw = 0;
+            run = 0;
+            w = f->out;
             if (*ev != CA_FRAME_NONE) {
-                return (size_t)(p - bytes);
+                break;
             }
-        } else if (w != w_end) {
-            *w++ = b;
+        } else if (raw == CA_MAX_FRAME_LEN) {
+            f->overflow = true; /* dropped up to the delimiter */
         } else {
-            f->overflow = true; /* w stays at the end of raw */
+            raw++;
+            if (run != 0) {
+                *w++ = b;
+                run--;
+            } else { /* a code byte */
+                if (raw != 1u) {
+                    *w++ = 0; /* the zero the block before stood for */
+                }
+                run = (size_t)b - 1u;
+            }
         }
-    } while (p != end);
-    f->raw_len = (size_t)(w - f->raw);
-    return n;
+    }
+    f->raw_len = raw;
+    f->run = run;
+    if (raw != 0) {
+        f->out_len = (size_t)(w - f->out);
+    }
+    return (size_t)(p - bytes);
 }
 
 ca_frame_event ca_framer_push(ca_framer *f, uint8_t byte)

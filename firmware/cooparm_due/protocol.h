@@ -36,18 +36,31 @@ extern "C" {
 
 #define CA_CRC32C_CHECK 0xE3069283u
 
-/* The byte loops (CRC, COBS, framer) run from SRAM on the Due: there the
- * flash needs 4 wait states at 84 MHz, and each taken branch to a code line
- * the flash controller's buffers do not hold waits for them. On ARM, the
- * function goes to section .ramfunc, which the Arduino SAM core's linker
- * script (and m3/sections.ld here) places in SRAM, copied there from flash
- * at reset like .data; noinline keeps it from being inlined back into
- * flash code; optimize("O2") compiles these loops for speed whatever the
- * Arduino IDE's flags (-Os) are. Elsewhere (the host build) it is empty. */
+/* The byte loops of every control cycle (CRC, the COBS encoding of a
+ * frame, the framer) run from SRAM on the Due: there the flash needs 4 wait
+ * states at 84 MHz, and each taken branch to a code line the flash
+ * controller's buffers do not hold waits for them. On ARM, the function
+ * goes to section .ramfunc, which the Arduino SAM core's linker script (and
+ * m3/sections.ld here) places in SRAM, copied there from flash at reset
+ * like .data; noinline keeps it from being inlined back into flash code;
+ * optimize("O2") compiles these loops for speed whatever the Arduino IDE's
+ * flags (-Os) are. Elsewhere (the host build) it is empty. */
 #if defined(__arm__) && defined(__GNUC__)
 #define CA_RAMFUNC __attribute__((section(".ramfunc"), noinline, optimize("O2")))
 #else
 #define CA_RAMFUNC
+#endif
+
+/* The rest of the code of every control cycle (message encode and decode,
+ * the state machine) runs from flash; at -Os GCC leaves the byte helpers
+ * out of line and merges tails into chains of branches, each of which, on
+ * the Due, waits for the flash. protocol.c and device.c therefore start
+ * with CA_OPTIMIZE_FOR_SPEED: on ARM, every function after it is compiled
+ * at -O2 whatever the Arduino IDE's flags are. Elsewhere it is empty. */
+#if defined(__arm__) && defined(__GNUC__)
+#define CA_OPTIMIZE_FOR_SPEED _Pragma("GCC optimize(\"O2\")")
+#else
+#define CA_OPTIMIZE_FOR_SPEED
 #endif
 
 /* Message types (header byte 1). */
@@ -157,7 +170,7 @@ typedef struct {
 uint32_t ca_crc32c(const uint8_t *data, size_t len);
 
 /* COBS-encodes src into dst (no delimiter). Returns the encoded length,
- * or 0 if dst (cap bytes) is too small. */
+ * or 0 if dst (cap bytes) is too small. src and dst must not overlap. */
 size_t ca_cobs_encode(const uint8_t *src, size_t len, uint8_t *dst, size_t cap);
 
 /* COBS-decodes one frame (no delimiter). CA_OK and *out_len, CA_ERR_COBS
@@ -173,12 +186,16 @@ size_t ca_message_len(uint8_t type);
  * buffer too small). */
 size_t ca_encode(const ca_msg *m, uint8_t *buf, size_t cap);
 
-/* Encodes a full wire frame (COBS + 0x00). Returns the length or 0. */
+/* Encodes a full wire frame (COBS + 0x00) in buf, without a buffer of its
+ * own: the message is encoded at buf + 1 and COBS-encoded there. Returns
+ * the length or 0 (unknown type, buffer too small). */
 size_t ca_encode_frame(const ca_msg *m, uint8_t *buf, size_t cap);
 
 /* Decodes one message (no COBS). Checks in order: length >= 12, CRC, major
  * version (not for Hello/HelloAck, whose layout is frozen), type, exact
- * length for the type. *out is written only on CA_OK. */
+ * length for the type. *out is written only on CA_OK: the header and the
+ * body member of the message's type (the rest of the body is left as it
+ * was). */
 ca_err ca_decode(const uint8_t *buf, size_t len, ca_msg *out);
 
 /* Decodes one COBS frame, with or without its trailing 0x00. */
@@ -192,12 +209,14 @@ typedef enum {
     CA_FRAME_ERR_COBS      /* frame was not valid COBS */
 } ca_frame_event;
 
+/* The framer COBS-decodes each byte as it arrives, into out: a frame's
+ * wire bytes are not kept. */
 typedef struct {
-    uint8_t raw[CA_MAX_FRAME_LEN];
-    size_t raw_len;
-    bool overflow;
     uint8_t out[CA_MAX_MESSAGE_LEN];
-    size_t out_len;
+    size_t out_len;  /* bytes decoded of the frame under way; on READY, the message's */
+    size_t raw_len;  /* wire bytes of the frame under way (at most CA_MAX_FRAME_LEN) */
+    size_t run;      /* data bytes still due in the COBS block under way */
+    bool overflow;   /* the frame under way went past CA_MAX_FRAME_LEN */
     uint32_t frames, oversize, cobs_errors;
 } ca_framer;
 

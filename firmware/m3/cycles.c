@@ -5,10 +5,10 @@
  * at the Due's 84 MHz.
  *
  * The work measured is what the sketch does for one Command: push its wire
- * bytes, read in one piece, through the framer (COBS decode at the
- * delimiter), ca_decode (CRC
- * check, fields), the state machine (ca_device_on_message, which builds
- * the Telemetry reply), and ca_encode_frame of that Telemetry.
+ * bytes, read in one piece, through the framer (which COBS-decodes them as
+ * they arrive), ca_decode (CRC check, fields), the state machine
+ * (ca_device_on_message, which builds the Telemetry reply), and
+ * ca_encode_frame of that Telemetry.
  *
  * Two modes, by the first argument after the program name:
  * - none: counting, under -icount shift=0 (the virtual clock advances 1 ns
@@ -162,7 +162,7 @@ static const struct {
     op_fn op;
     const char *what;
 } OPS[] = {
-    {"op_framer", op_framer, "decode one Command frame: framer, its wire bytes in one buffer (COBS decode at the delimiter)"},
+    {"op_framer", op_framer, "decode one Command frame: framer, its wire bytes in one buffer (COBS-decoded as they arrive)"},
     {"op_decode", op_decode, "decode one Command frame: ca_decode (CRC, fields)"},
     {"op_device", op_device, "state machine: ca_device_on_message (builds the Telemetry)"},
     {"op_encode", op_encode, "encode one Telemetry frame: ca_encode_frame"},

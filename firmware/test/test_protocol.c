@@ -331,6 +331,30 @@ static void test_crc(void)
         }
     }
     passed++;
+    /* against the bitwise definition at every start alignment and every
+     * length up to past the longest message: the word loop, its head and
+     * its tail */
+    {
+        uint8_t data[8 + CA_MAX_MESSAGE_LEN + 16];
+        size_t off, len, j;
+        int bad = 0;
+        uint32_t x = 0x2545F491u;
+        for (j = 0; j < sizeof data; j++) {
+            x = x * 1103515245u + 12345u;
+            data[j] = (uint8_t)(x >> 24);
+        }
+        for (off = 0; off < 8; off++) {
+            for (len = 0; off + len <= sizeof data; len++) {
+                uint32_t c = 0xFFFFFFFFu;
+                for (j = 0; j < len; j++) {
+                    c ^= data[off + j];
+                    for (k = 0; k < 8; k++) c = (c & 1u) ? (c >> 1) ^ 0x82F63B78u : c >> 1;
+                }
+                if (ca_crc32c(data + off, len) != (c ^ 0xFFFFFFFFu)) bad++;
+            }
+        }
+        CHECKF(bad == 0, "%d of the CRCs at offsets 0..7 differ from the bitwise definition", bad);
+    }
 }
 
 static void check_cobs(const uint8_t *raw, size_t rn, const uint8_t *enc, size_t en)
@@ -601,7 +625,8 @@ static void test_framer_buffer_api(void)
                "chunk %lu: events differ from the byte API", (unsigned long)chunks[c]);
         CHECKF(fc.frames == fb.frames && fc.oversize == fb.oversize &&
                    fc.cobs_errors == fb.cobs_errors && fc.raw_len == fb.raw_len &&
-                   fc.overflow == fb.overflow && memcmp(fc.raw, fb.raw, fb.raw_len) == 0,
+                   fc.overflow == fb.overflow && fc.run == fb.run && fc.out_len == fb.out_len &&
+                   memcmp(fc.out, fb.out, fb.out_len) == 0,
                "chunk %lu: framer state differs from the byte API", (unsigned long)chunks[c]);
     }
 
@@ -812,6 +837,68 @@ static void test_random_bytes(void)
     CHECK(f.raw_len <= CA_MAX_FRAME_LEN);
     CHECK((long)(f.frames + f.oversize + f.cobs_errors) == events);
     CHECK(events > 1000);
+}
+
+/* The framer against the receiver rules of docs/protocol.md done the plain
+ * way: keep a frame's wire bytes, more than CA_MAX_FRAME_LEN of them is one
+ * oversize error, an empty frame is skipped, and a complete frame is
+ * COBS-decoded by ca_cobs_decode. Random frames of 0 to 70 bytes, their
+ * bytes mostly small (so that blocks end inside frames and runs past
+ * them), some 0xFF; the framer is fed byte by byte. */
+static void test_framer_against_buffered_decode(void)
+{
+    ca_framer f;
+    uint8_t frame[80], want[80];
+    int trial, bad = 0, ready = 0, over = 0, cobs = 0;
+    ca_framer_init(&f);
+    for (trial = 0; trial < 200000; trial++) {
+        size_t len = rnd() % 71u, i, want_len = 0;
+        ca_frame_event got = CA_FRAME_NONE, expect;
+        for (i = 0; i < len; i++) {
+            uint32_t r = rnd();
+            frame[i] = (r & 0x300u) == 0 ? 0xFF : (uint8_t)(1u + (r & 0x0Fu));
+        }
+        if (len == 0) {
+            expect = CA_FRAME_NONE;
+        } else if (len > CA_MAX_FRAME_LEN) {
+            expect = CA_FRAME_ERR_OVERSIZE;
+        } else if (ca_cobs_decode(frame, len, want, sizeof want, &want_len) == CA_OK) {
+            expect = CA_FRAME_READY;
+        } else {
+            expect = CA_FRAME_ERR_COBS;
+        }
+        for (i = 0; i < len; i++) {
+            if (ca_framer_push(&f, frame[i]) != CA_FRAME_NONE) bad++;
+        }
+        got = ca_framer_push(&f, 0x00);
+        if (got != expect ||
+            (got == CA_FRAME_READY &&
+             (f.out_len != want_len || memcmp(f.out, want, want_len) != 0)))
+            bad++;
+        ready += got == CA_FRAME_READY;
+        over += got == CA_FRAME_ERR_OVERSIZE;
+        cobs += got == CA_FRAME_ERR_COBS;
+    }
+    CHECKF(bad == 0 && ready > 1000 && over > 1000 && cobs > 1000,
+           "%d frames differ from the buffered decode (%d ready, %d oversize, %d COBS errors)",
+           bad, ready, over, cobs);
+    /* the size limit exactly: 65 wire bytes decode, 66 are oversize */
+    {
+        uint8_t ok[CA_MAX_FRAME_LEN + 1];
+        size_t i;
+        ca_frame_event e65 = CA_FRAME_NONE, e66 = CA_FRAME_NONE;
+        ok[0] = (uint8_t)CA_MAX_FRAME_LEN;
+        for (i = 1; i <= CA_MAX_FRAME_LEN; i++) ok[i] = (uint8_t)i;
+        ca_framer_init(&f);
+        for (i = 0; i < CA_MAX_FRAME_LEN; i++) (void)ca_framer_push(&f, ok[i]);
+        e65 = ca_framer_push(&f, 0x00);
+        CHECK(e65 == CA_FRAME_READY && f.out_len == CA_MAX_MESSAGE_LEN &&
+              memcmp(f.out, ok + 1, CA_MAX_MESSAGE_LEN) == 0);
+        ok[0] = (uint8_t)(CA_MAX_FRAME_LEN + 1u);
+        for (i = 0; i <= CA_MAX_FRAME_LEN; i++) (void)ca_framer_push(&f, ok[i]);
+        e66 = ca_framer_push(&f, 0x00);
+        CHECK(e66 == CA_FRAME_ERR_OVERSIZE && f.oversize == 1 && f.raw_len == 0);
+    }
 }
 
 /* ---- device scenarios -------------------------------------------- */
@@ -1202,6 +1289,7 @@ int main(int argc, char **argv)
     test_wrong_length_rejected();
     test_random_corruption();
     test_random_bytes();
+    test_framer_against_buffered_decode();
     test_handshake();
     test_arm_and_command();
     test_rejected_without_handshake();
