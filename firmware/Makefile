@@ -199,16 +199,12 @@ test-m3-trap: $(M3Q)/trap_test.elf
 # Due: the SAM3X8E at 84 MHz with 4 flash wait states (EEFC_FMR.FWS = 4,
 # as the Arduino SAM core sets it for 84 MHz), for the 1 kHz control
 # period. The check fails when the realistic estimate exceeds
-# CYCLE_BUDGET_PERCENT of the period.
-# The target is 5 % of the period, and the realistic estimate does not meet
-# it: 4932 cycles, 5.87 % (3.15 % at one cycle per instruction). The budget
-# is therefore a regression gate, the measured 5.87 % plus about 10 %
-# headroom, rounded: it guards against the code getting slower, not the
-# 5 % target.
+# CYCLE_BUDGET_PERCENT of the period, the target of 5 % (firmware/README.md
+# has the figures).
 CPU_MHZ = 84
 FLASH_WAIT_STATES = 4
 CONTROL_PERIOD_US = 1000
-CYCLE_BUDGET_PERCENT ?= 6.5
+CYCLE_BUDGET_PERCENT ?= 5
 
 $(M3Q)/cycles.log: $(M3Q)/cycles.elf
 	$(QEMU_RUN) -icount shift=0 $(QEMU_SEMI),arg=cycles -kernel $< > $@ 2>&1 || { cat $@; rm -f $@; exit 1; }
