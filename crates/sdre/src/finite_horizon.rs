@@ -31,6 +31,7 @@
 
 #![allow(non_snake_case)]
 
+use crate::care::{CareReport, CareSolver, Start};
 use crate::checks::StabilityCertificate;
 use crate::checks::{check_finite, check_shape, check_symmetric};
 use crate::decoupling::Blocks;
@@ -40,8 +41,9 @@ use crate::error::{Result, SdreError};
 use crate::expm::Expm;
 use crate::lyapunov::LyapunovSolver;
 use crate::problem::RiccatiProblem;
+use crate::settings::Settings;
 use crate::smith::smith_lyapunov;
-use crate::workspace::{combine, finish_split, CareReport, CareSolver, Settings, Start};
+use crate::verify::{combine, finish_split};
 use nalgebra::{DMatrix, DefaultAllocator, Dyn, OVector, U1};
 
 /// Finite-horizon gain at one `(x, t)`: eqs. (5), (8)-(12).

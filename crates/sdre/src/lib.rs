@@ -18,11 +18,13 @@
 //!
 //! | module | job | method |
 //! |---|---|---|
-//! | [`workspace`] | [`CareSolver`]: cold and warm CARE, checks, fallback | SDA cold, Newton-Kleinman warm |
+//! | `care` | [`CareSolver`]: cold and warm CARE, fallback, independent subsystems; the one-shot [`care`](fn@care) | SDA cold, Newton-Kleinman warm |
+//! | `settings` | [`Settings`]: tolerances, iteration limits, the certificate's margin | defaults with their reasons |
+//! | `verify` | acceptance of every CARE answer ([`CareReport`]) | residual, symmetry, Hurwitz certificate of [`checks`] |
 //! | `sda` | cold CARE (eq. 6) without an initial guess | structure-preserving doubling (Chu, Fan, Lin 2005) |
 //! | `newton_kleinman` | warm CARE from the last control step's K | Kleinman 1968 + exact line search (Benner, Byers 1998) |
 //! | [`lyapunov`] | Lyapunov (eq. 11, Newton steps, PSA terms) and Sylvester | Bartels-Stewart on the real Schur form, with a reusable factorisation |
-//! //! | `hamiltonian_schur` | reference CARE when the SDA gives no verified answer | ordered real Schur form of the Hamiltonian (Laub 1979), symplectic balancing |
+//! | `hamiltonian_schur` | reference CARE when the SDA gives no verified answer | ordered real Schur form of the Hamiltonian (Laub 1979), symplectic balancing |
 //! | `schur` | real Schur form | Householder Hessenberg + Francis double-shift QR |
 //! | `schur_reorder` | stable eigenvalues first in a real Schur form | swaps of adjacent 1x1 / 2x2 blocks (Bai, Demmel 1993) |
 //! | [`expm`] | `e^{A_cl tau}` (eq. 10) | Al-Mohy-Higham 2009 scaling and squaring, Padé 3..13, exact diagonal of triangular input |
@@ -98,6 +100,7 @@
 //! ```
 #![allow(non_snake_case)]
 
+mod care;
 pub mod checks;
 mod decoupling;
 mod dense;
@@ -114,9 +117,11 @@ pub mod psa;
 mod schur;
 mod schur_reorder;
 mod sda;
+mod settings;
 pub mod smith;
-pub mod workspace;
+mod verify;
 
+pub use care::{care, CareMethod, CareReport, CareSolution, CareSolver};
 pub use checks::{care_residual, check_psd, max_real_eigenvalue, StabilityCertificate};
 pub use dims::{InputAlloc, Mat, StateAlloc, StateDim};
 pub use error::{Result, SdreError};
@@ -125,4 +130,4 @@ pub use finite_horizon::{FiniteHorizon, FiniteHorizonGain};
 pub use lyapunov::{lyapunov, sylvester, LyapunovSolver};
 pub use problem::RiccatiProblem;
 pub use psa::{PsaGeneral, PsaResult, PsaSeries, PsaSettings, PsaStatus};
-pub use workspace::{care, CareMethod, CareReport, CareSolution, CareSolver, Settings};
+pub use settings::Settings;

@@ -31,13 +31,14 @@
 
 #![allow(non_snake_case)]
 
+use crate::care::CareSolver;
 use crate::checks::{care_residual_into, check_finite, check_shape, check_symmetric};
 use crate::dense::{fro, gemm, symmetrize, Op};
 use crate::dims::{Mat, StateAlloc, StateDim};
 use crate::error::{Result, SdreError};
 use crate::lyapunov::LyapunovSolver;
 use crate::problem::RiccatiProblem;
-use crate::workspace::{CareSolver, Settings};
+use crate::settings::Settings;
 use nalgebra::DefaultAllocator;
 
 /// Settings of the PSA.

@@ -1,142 +1,28 @@
-//! The CARE solver object: settings, scratch and the warm-start state.
+//! The CARE solver (eq. 6): [`CareSolver`] with its scratch and warm-start
+//! state, cold (SDA, then the ordered Schur method, then a regularised
+//! retry) and warm (Newton-Kleinman) solves, the split into independent
+//! subsystems, and the one-shot [`care`](fn@care).
 //!
 //! Like Pinocchio's `Model`/`Data` split, a [`CareSolver`] is made once per
 //! control loop and owns every temporary; for a fixed size (`Const<12>`) a
 //! solve then allocates nothing (the only heap buffer, the 2n x 2n
-//! Hamiltonian used for the shift estimate, is allocated in `new`).
+//! Hamiltonian used for the shift estimate, is allocated in `new`). Every
+//! answer passes the checks of `verify.rs` before it is returned.
 
 #![allow(non_snake_case)]
 
-use crate::checks::{
-    asymmetry, care_residual_into, certify_hurwitz, diagnose, max_real_eigenvalue,
-    StabilityCertificate,
-};
+use crate::checks::{asymmetry, care_residual_into, diagnose, StabilityCertificate};
 use crate::decoupling::Blocks;
-use crate::dense::{fro, symmetrize};
+use crate::dense::symmetrize;
 use crate::dims::{InputAlloc, Mat, StateAlloc, StateDim};
 use crate::error::{Result, SdreError};
 use crate::hamiltonian_schur::{care_schur, HamiltonianWork};
 use crate::newton_kleinman::{newton_kleinman, NkWork};
 use crate::problem::RiccatiProblem;
 use crate::sda::{estimate_gamma, sda, SdaWork};
+use crate::settings::Settings;
+use crate::verify::{combine, finish_split, verify};
 use nalgebra::{DMatrix, DefaultAllocator, Dim, Dyn, OMatrix};
-
-/// Tolerances and iteration limits of the CARE solvers.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Settings {
-    /// Acceptance: a solution whose relative residual (see [`crate::checks`])
-    /// exceeds this is an error. Default 1e-10: about 1e6 times the unit
-    /// roundoff, the accuracy the issue requires on well-conditioned problems
-    /// while letting moderately ill-conditioned CAREX examples through.
-    pub residual_tol: f64,
-    /// Newton-Kleinman stops once the residual is below this. Default 1e-11,
-    /// ten times below the acceptance `residual_tol` (the gain error is then
-    /// about 1e-11 times the CARE condition number, far below what a control
-    /// law resolves); one more quadratic step to the rounding floor (~1e-15)
-    /// costs another Schur factorisation. With 1e-12, one of the 85
-    /// well-conditioned seeded random systems needs a fourth warm step after
-    /// a 1 % change of A. The iteration also stops when the residual stops
-    /// falling or is below the step's rounding floor.
-    pub newton_tol: f64,
-    /// SDA stops when the relative change of `H_k` is below this. Default 1e-13
-    /// (the error of the next iterate is about the square of the change).
-    pub sda_tol: f64,
-    /// Maximum doubling steps. Default 80: SDA needs about
-    /// `log2(37 / (1 - r))` steps, 80 covers `1 - r` down to 1e-20.
-    pub max_sda_iterations: usize,
-    /// Newton-Kleinman refinement steps after the SDA when its residual is
-    /// above `newton_tol`. Default 2.
-    pub refine_steps: usize,
-    /// Maximum warm-start Newton-Kleinman steps before falling back to the
-    /// cold solver. Default 8 (1 % changes need 3).
-    pub max_warm_iterations: usize,
-    /// Margin of the stability certificate, relative to the spectral radius
-    /// `rho` of the closed loop `A - S K` (equal to that of the Hamiltonian):
-    /// every closed-loop eigenvalue must have a real part below
-    /// `-max(axis_margin * rho, sqrt(eps ||S K||_F rho / 2))` (see
-    /// [`StabilityCertificate`]; the second term is the rounding level at an
-    /// eigenvalue pair on the axis). A solution with an eigenvalue within
-    /// the margin is returned with [`StabilityCertificate::NearImaginaryAxis`]
-    /// (a warning), and the Schur method refuses a Hamiltonian with an
-    /// eigenvalue within `axis_margin * rho(H)` of the axis
-    /// ([`SdreError::NearImaginaryAxis`]). Default 1e-10: about 5e5 unit
-    /// roundoffs, where the sensitivity of `K` to rounding (of order
-    /// `eps / (distance to the axis / rho)`) leaves about six correct digits.
-    /// 0 disables the margin (only the sign is tested).
-    pub axis_margin: f64,
-}
-
-impl Default for Settings {
-    fn default() -> Self {
-        Self {
-            residual_tol: 1e-10,
-            newton_tol: 1e-11,
-            sda_tol: 1e-13,
-            max_sda_iterations: 80,
-            refine_steps: 2,
-            max_warm_iterations: 8,
-            axis_margin: 1e-10,
-        }
-    }
-}
-
-impl Settings {
-    /// Settings for a solve outside a control loop (the one-shot [`care`],
-    /// the Python `care`): Newton-Kleinman refinement to the rounding floor
-    /// (`newton_tol = 1e-16`, up to 4 steps; the refinement stops when the
-    /// residual stops falling, and a step is kept only when it lowers the
-    /// residual), where the loop's default stops at 1e-11.
-    pub fn one_shot() -> Settings {
-        Settings {
-            newton_tol: 1e-16,
-            refine_steps: 4,
-            ..Settings::default()
-        }
-    }
-
-    /// Check ranges: tolerances finite and in (0, 1), iteration limits >= 1,
-    /// `axis_margin` in [0, 1e-2).
-    pub fn validate(&self) -> Result<()> {
-        let tol_ok = |x: f64| x.is_finite() && x > 0.0 && x < 1.0;
-        if !tol_ok(self.residual_tol) {
-            return Err(SdreError::InvalidSetting {
-                name: "residual_tol",
-                reason: "must be in (0, 1)",
-            });
-        }
-        if !tol_ok(self.newton_tol) {
-            return Err(SdreError::InvalidSetting {
-                name: "newton_tol",
-                reason: "must be in (0, 1)",
-            });
-        }
-        if !tol_ok(self.sda_tol) {
-            return Err(SdreError::InvalidSetting {
-                name: "sda_tol",
-                reason: "must be in (0, 1)",
-            });
-        }
-        if self.max_sda_iterations == 0 {
-            return Err(SdreError::InvalidSetting {
-                name: "max_sda_iterations",
-                reason: "must be at least 1",
-            });
-        }
-        if self.max_warm_iterations == 0 {
-            return Err(SdreError::InvalidSetting {
-                name: "max_warm_iterations",
-                reason: "must be at least 1",
-            });
-        }
-        if !(self.axis_margin.is_finite() && (0.0..1e-2).contains(&self.axis_margin)) {
-            return Err(SdreError::InvalidSetting {
-                name: "axis_margin",
-                reason: "must be in [0, 1e-2)",
-            });
-        }
-        Ok(())
-    }
-}
 
 /// Which method produced a solution.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -716,136 +602,6 @@ where
         self.warm = true;
         Some(report)
     }
-}
-
-/// The worst of two subsystem reports (see [`CareReport`]).
-pub(crate) fn combine(a: Option<CareReport>, r: CareReport) -> CareReport {
-    let Some(a) = a else {
-        return r;
-    };
-    CareReport {
-        method: if a.method == CareMethod::Schur || r.method == CareMethod::Schur {
-            CareMethod::Schur
-        } else if a.method == CareMethod::Sda || r.method == CareMethod::Sda {
-            CareMethod::Sda
-        } else {
-            CareMethod::NewtonKleinman
-        },
-        iterations: a.iterations.max(r.iterations),
-        refinement_steps: a.refinement_steps.max(r.refinement_steps),
-        residual: a.residual.max(r.residual),
-        asymmetry: a.asymmetry.max(r.asymmetry),
-        stability: match (a.stability, r.stability) {
-            (x @ StabilityCertificate::NearImaginaryAxis { .. }, _) => x,
-            (_, y) => y,
-        },
-        fell_back: a.fell_back || r.fell_back,
-        gamma: match (a.gamma, r.gamma) {
-            (Some(x), Some(y)) => Some(x.max(y)),
-            (x, y) => x.or(y),
-        },
-        subsystems: 1,
-        norms: [0, 1, 2, 3].map(|i| a.norms[i].hypot(r.norms[i])),
-    }
-}
-
-/// The whole problem's report from the combined subsystem reports:
-/// `count` subsystems, `lyapunov` of them certified by Lyapunov's theorem;
-/// otherwise the assembled closed loop's eigenvalues (rare: `Q` singular
-/// on a subsystem).
-pub(crate) fn finish_split<D: StateDim>(
-    all: CareReport,
-    count: usize,
-    lyapunov: usize,
-    p: &RiccatiProblem<D>,
-    K: &Mat<D>,
-) -> Result<CareReport>
-where
-    DefaultAllocator: StateAlloc<D>,
-{
-    let mut report = all;
-    report.subsystems = count;
-    let [e, q, ak, ksk] = report.norms;
-    report.residual = e / (q + 2.0 * ak + ksk).max(1e-300);
-    report.stability = if lyapunov == count {
-        StabilityCertificate::Lyapunov
-    } else if let StabilityCertificate::NearImaginaryAxis { .. } = report.stability {
-        report.stability
-    } else {
-        let mut acl = p.A.clone();
-        acl -= &p.S * K;
-        StabilityCertificate::Eigenvalues {
-            max_real_part: max_real_eigenvalue(&acl)?,
-        }
-    };
-    Ok(report)
-}
-
-/// Checks `K`: residual, symmetry, Hurwitz certificate. `known` is the
-/// `(residual, scale)` of `K` when `nk.res` and `nk.t1` already hold its
-/// residual matrix and `K S K` (the last Newton-Kleinman step computed
-/// them), else they are computed here. `scratch` is overwritten.
-/// `how`: method, iterations, refinement steps, shift.
-#[allow(clippy::too_many_arguments)]
-fn verify<D: StateDim>(
-    settings: &Settings,
-    nk: &mut NkWork<D>,
-    scratch: &mut Mat<D>,
-    p: &RiccatiProblem<D>,
-    K: &Mat<D>,
-    known: Option<(f64, f64)>,
-    asym: f64,
-    how: (CareMethod, usize, usize, Option<f64>),
-) -> Result<CareReport>
-where
-    DefaultAllocator: StateAlloc<D>,
-{
-    let (residual, scale) = match known {
-        Some(k) => k,
-        None => care_residual_into(&p.A, &p.S, &p.Q, K, &mut nk.res, &mut nk.t1, &mut nk.t2),
-    };
-    if residual.is_nan() || residual > settings.residual_tol {
-        return Err(SdreError::ResidualTooLarge {
-            residual,
-            tol: settings.residual_tol,
-        });
-    }
-    if asym > 1e-8 {
-        return Err(SdreError::NotSymmetric {
-            name: "K (solver output)",
-            asymmetry: asym,
-        });
-    }
-    // nk.t1 holds K S K and nk.t2 S K after care_residual_into.
-    let stability = certify_hurwitz(
-        &p.A,
-        &p.Q,
-        K,
-        &nk.t1,
-        &nk.t2,
-        &nk.res,
-        scale,
-        settings.axis_margin,
-        scratch,
-    )?;
-    let (method, iterations, refinement_steps, gamma) = how;
-    // The norms behind the residual (nk.t1 holds K S K, see above), for
-    // assembling the residual of independent subsystems.
-    let q = fro(p.Q.as_slice());
-    let ksk = fro(nk.t1.as_slice());
-    let norms = [residual * scale, q, 0.5 * (scale - q - ksk).max(0.0), ksk];
-    Ok(CareReport {
-        method,
-        iterations,
-        refinement_steps,
-        residual,
-        asymmetry: asym,
-        stability,
-        fell_back: false,
-        gamma,
-        subsystems: 1,
-        norms,
-    })
 }
 
 /// One-shot CARE: the stabilising solution of `A'K + KA - K B R^-1 B' K + Q = 0`
