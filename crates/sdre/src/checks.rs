@@ -28,9 +28,9 @@
 
 #![allow(non_snake_case)]
 
-use crate::dense::{cholesky_in_place, fro, gemm, Op};
 use crate::dims::{Mat, StateAlloc, StateDim};
 use crate::error::{Result, SdreError};
+use crate::gemm::{cholesky_in_place, fro, gemm, Op};
 use nalgebra::{Complex, DMatrix, DefaultAllocator, Dim, Matrix, Storage};
 
 /// Relative tolerance for the symmetry pre-check of Q, R, S and F:
@@ -200,7 +200,7 @@ where
     check_finite(name, m)?;
     check_symmetric(name, m)?;
     let mut s = m.clone();
-    crate::dense::symmetrize(&mut s);
+    crate::gemm::symmetrize(&mut s);
     if is_psd(&s) {
         Ok(())
     } else {

@@ -33,10 +33,10 @@
 
 use crate::checks::{check_finite, check_shape};
 use crate::decoupling::Blocks;
-use crate::dense::{add_scaled, dot, gemm, lu_factor, lu_solve, norm1_slice, Op};
 use crate::dims::{Mat, StateAlloc, StateDim, Vect};
 use crate::error::{Result, SdreError};
 use crate::expm_triangular::exact_entries;
+use crate::gemm::{add_scaled, dot, gemm, lu_factor, lu_solve, norm1_slice, Op};
 use nalgebra::{DMatrix, DefaultAllocator, Dyn, OVector};
 
 /// Padé degrees, in the order of [`LOG2_THETA`] and [`LOG2_COEFF`].
@@ -129,7 +129,7 @@ fn prod(qt: bool, c: &mut [f64], a: &[f64], b: &[f64], n: usize) {
     }
     // The Scout's sizes: a fixed-size kernel that skips the structurally
     // zero columns (about three times faster than the general loop at 6).
-    if !crate::dense::qt_mul(c, a, b, n) {
+    if !crate::gemm::qt_mul(c, a, b, n) {
         qt_prod(c, a, b, n);
     }
 }

@@ -24,9 +24,9 @@
 
 #![allow(non_snake_case)]
 
-use crate::dense::{lu_factor, lu_solve};
 use crate::dims::{Mat, StateAlloc, StateDim};
 use crate::error::{Result, SdreError};
+use crate::gemm::{lu_factor, lu_solve};
 use crate::schur::real_schur;
 use crate::schur_reorder::{block_eigenvalue, reorder_schur};
 use nalgebra::DefaultAllocator;

@@ -103,12 +103,12 @@
 mod care;
 pub mod checks;
 mod decoupling;
-mod dense;
 pub mod dims;
 pub mod error;
 pub mod expm;
 mod expm_triangular;
 pub mod finite_horizon;
+mod gemm;
 mod hamiltonian_schur;
 pub mod lyapunov;
 mod newton_kleinman;

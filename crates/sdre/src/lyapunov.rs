@@ -17,9 +17,9 @@
 
 use crate::checks::{check_finite, check_shape, max_real_part_schur, schur};
 use crate::decoupling::Blocks;
-use crate::dense::{mul, symmetrize, Op};
 use crate::dims::{Mat, StateAlloc, StateDim};
 use crate::error::{Result, SdreError};
+use crate::gemm::{mul, symmetrize, Op};
 use nalgebra::allocator::Allocator;
 use nalgebra::{DMatrix, DefaultAllocator, Dyn, OMatrix, OVector, U1};
 
@@ -197,10 +197,10 @@ fn sylvester_kernel(
                     // C[i, j] - sum_{k < i0} T1[k, i] Y[k, j] - sum_{l < j0} Y[i, l] T2[l, j]
                     let t1i = &t1[i * p..i * p + i0];
                     let yj = &c[j * p..j * p + i0];
-                    let s1 = crate::dense::dot(t1i, yj);
+                    let s1 = crate::gemm::dot(t1i, yj);
                     let t2j = &t2[j * q..j * q + j0];
                     let yi = &yt[i * q..i * q + j0];
-                    let s2 = crate::dense::dot(t2j, yi);
+                    let s2 = crate::gemm::dot(t2j, yi);
                     r[rr + cc * pi] = c[j * p + i] - s1 - s2;
                 }
             }

@@ -24,9 +24,9 @@
 #![allow(non_snake_case)]
 
 use crate::checks::care_residual_into;
-use crate::dense::{gemm, Op};
 use crate::dims::{Mat, StateAlloc, StateDim};
 use crate::error::{Result, SdreError};
+use crate::gemm::{gemm, Op};
 use crate::lyapunov::LyapunovSolver;
 use nalgebra::DefaultAllocator;
 
@@ -175,7 +175,7 @@ where
         for (c, r) in w.c.as_mut_slice().iter_mut().zip(w.res.as_slice()) {
             *c = -r;
         }
-        crate::dense::symmetrize(&mut w.c);
+        crate::gemm::symmetrize(&mut w.c);
         w.lyap.solve_into(&w.c, &mut w.kn)?;
         // Newton direction N (into c).
         w.c.copy_from(&w.kn);
@@ -214,7 +214,7 @@ where
         };
         // kn = K + t N
         w.kn.copy_from(&*K);
-        crate::dense::add_scaled(&mut w.kn, t, &w.c);
+        crate::gemm::add_scaled(&mut w.kn, t, &w.c);
         let (r, scale) = care_residual_into(A, S, Q, &w.kn, &mut w.res, &mut w.t1, &mut w.t2);
         // Rounding floor of this step: Bartels-Stewart's backward error
         // bound, n eps ||A_cl|| ||N|| (Higham, Accuracy and Stability, ch. 16),
@@ -222,8 +222,8 @@ where
         let floor = 4.0
             * n as f64
             * f64::EPSILON
-            * crate::dense::fro(w.acl.as_slice())
-            * crate::dense::fro(w.c.as_slice())
+            * crate::gemm::fro(w.acl.as_slice())
+            * crate::gemm::fro(w.c.as_slice())
             / scale;
         if !r.is_finite() {
             return Err(SdreError::NoConvergence {

@@ -33,9 +33,9 @@
 
 use crate::care::CareSolver;
 use crate::checks::{care_residual_into, check_finite, check_shape, check_symmetric};
-use crate::dense::{fro, gemm, symmetrize, Op};
 use crate::dims::{Mat, StateAlloc, StateDim};
 use crate::error::{Result, SdreError};
+use crate::gemm::{fro, gemm, symmetrize, Op};
 use crate::lyapunov::LyapunovSolver;
 use crate::problem::RiccatiProblem;
 use crate::settings::Settings;

@@ -37,10 +37,10 @@
 
 #![allow(non_snake_case)]
 
-use crate::dense::fro;
-use crate::dense::{gemm, invert, ln_abs_det, lu_factor, lu_inverse, lu_solve, symmetrize, Op};
 use crate::dims::{Mat, StateAlloc, StateDim};
 use crate::error::{Result, SdreError};
+use crate::gemm::fro;
+use crate::gemm::{gemm, invert, ln_abs_det, lu_factor, lu_inverse, lu_solve, symmetrize, Op};
 use nalgebra::{DefaultAllocator, OVector, U1};
 
 /// Scratch of the SDA (owned by [`crate::CareSolver`]).
