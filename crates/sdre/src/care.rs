@@ -11,11 +11,11 @@
 
 #![allow(non_snake_case)]
 
+use crate::blas1::symmetrize;
 use crate::checks::{asymmetry, care_residual_into, diagnose, StabilityCertificate};
 use crate::decoupling::Blocks;
 use crate::dims::{InputAlloc, Mat, StateAlloc, StateDim};
 use crate::error::{Result, SdreError};
-use crate::gemm::symmetrize;
 use crate::hamiltonian_schur::{care_schur, HamiltonianWork};
 use crate::newton_kleinman::{newton_kleinman, NkWork};
 use crate::problem::RiccatiProblem;

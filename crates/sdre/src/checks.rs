@@ -28,9 +28,12 @@
 
 #![allow(non_snake_case)]
 
+use crate::blas1::fro;
+use crate::cholesky::cholesky_in_place;
 use crate::dims::{Mat, StateAlloc, StateDim};
 use crate::error::{Result, SdreError};
-use crate::gemm::{cholesky_in_place, fro, gemm, Op};
+use crate::fixed_size::LARGEST_FIXED_LEN;
+use crate::gemm::{gemm, Accum, Op};
 use nalgebra::{Complex, DMatrix, DefaultAllocator, Dim, Matrix, Storage};
 
 /// Relative tolerance for the symmetry pre-check of Q, R, S and F:
@@ -173,7 +176,7 @@ where
     let delta = 1e-12 * (n as f64) * amax;
     // On the stack for the control loop's sizes (this check runs whenever
     // a problem's S or Q is set); a heap copy otherwise.
-    let mut stack = [0.0f64; 144];
+    let mut stack = [0.0f64; LARGEST_FIXED_LEN];
     let mut heap = Vec::new();
     let shifted: &mut [f64] = if n * n <= stack.len() {
         &mut stack[..n * n]
@@ -200,7 +203,7 @@ where
     check_finite(name, m)?;
     check_symmetric(name, m)?;
     let mut s = m.clone();
-    crate::gemm::symmetrize(&mut s);
+    crate::blas1::symmetrize(&mut s);
     if is_psd(&s) {
         Ok(())
     } else {
@@ -225,16 +228,7 @@ where
 {
     let n = A.nrows();
     // t1 = A'K
-    gemm(
-        t1.as_mut_slice(),
-        0.0,
-        1.0,
-        A.as_slice(),
-        Op::T,
-        K.as_slice(),
-        Op::N,
-        n,
-    );
+    gemm(t1, Accum::Replace, A, Op::T, K, Op::N, 1.0);
     let nak = fro(t1.as_slice());
     // res = A'K + (A'K)' + Q
     for j in 0..n {
@@ -243,26 +237,8 @@ where
         }
     }
     // t2 = S K, t1 = K t2 = K S K
-    gemm(
-        t2.as_mut_slice(),
-        0.0,
-        1.0,
-        S.as_slice(),
-        Op::N,
-        K.as_slice(),
-        Op::N,
-        n,
-    );
-    gemm(
-        t1.as_mut_slice(),
-        0.0,
-        1.0,
-        K.as_slice(),
-        Op::N,
-        t2.as_slice(),
-        Op::N,
-        n,
-    );
+    gemm(t2, Accum::Replace, S, Op::N, K, Op::N, 1.0);
+    gemm(t1, Accum::Replace, K, Op::N, t2, Op::N, 1.0);
     let nksk = fro(t1.as_slice());
     *res -= &*t1;
     let scale = (fro(Q.as_slice()) + 2.0 * nak + nksk).max(1e-300);

@@ -22,6 +22,8 @@
 //! pass over the matrices and a union-find, and allocates nothing after
 //! [`Partition::new`].
 
+use crate::fixed_size::{self, SizedKernel};
+
 /// A partition of `0..n` into the components of a coupling graph, states of
 /// each component in increasing order, components ordered by their first
 /// state.
@@ -106,11 +108,11 @@ impl Partition {
         let n = self.n;
         let mut adj = [0u64; 64];
         for m in mats {
-            match n {
-                12 => pattern(&m[..144], 12, &mut adj),
-                6 => pattern(&m[..36], 6, &mut adj),
-                _ => pattern(m, n, &mut adj),
-            }
+            fixed_size::run(Pattern {
+                m,
+                n,
+                adj: &mut adj,
+            });
         }
         // Symmetrise: column j's rows couple to j, and j to them.
         let mut sym = adj;
@@ -311,8 +313,32 @@ impl<T> Blocks<T> {
     }
 }
 
-/// `adj[j] |= ` the bit set of the non-zero rows of column `j` (`n <= 64`;
-/// the control loop's sizes get copies with `n` a constant).
+/// The operands of one [`pattern`] scan.
+struct Pattern<'a> {
+    m: &'a [f64],
+    n: usize,
+    adj: &'a mut [u64; 64],
+}
+
+impl SizedKernel for Pattern<'_> {
+    type Output = ();
+
+    fn order(&self) -> Option<usize> {
+        Some(self.n)
+    }
+
+    #[inline(always)]
+    fn fixed<const N: usize, const NN: usize>(self) {
+        pattern(&self.m[..NN], N, self.adj)
+    }
+
+    #[inline(always)]
+    fn general(self) {
+        pattern(self.m, self.n, self.adj)
+    }
+}
+
+/// `adj[j] |= ` the bit set of the non-zero rows of column `j` (`n <= 64`).
 #[inline(always)]
 fn pattern(m: &[f64], n: usize, adj: &mut [u64; 64]) {
     for (j, col) in m[..n * n].chunks_exact(n).enumerate() {

@@ -31,12 +31,14 @@
 
 #![allow(non_snake_case)]
 
+use crate::blas1::{add_scaled, dot, norm1_slice};
 use crate::checks::{check_finite, check_shape};
 use crate::decoupling::Blocks;
 use crate::dims::{Mat, StateAlloc, StateDim, Vect};
 use crate::error::{Result, SdreError};
 use crate::expm_triangular::exact_entries;
-use crate::gemm::{add_scaled, dot, gemm, lu_factor, lu_solve, norm1_slice, Op};
+use crate::gemm::{gemm, quasi_triangular_mul, Accum, Op};
+use crate::lu::{lu_factor, lu_solve};
 use nalgebra::{DMatrix, DefaultAllocator, Dyn, OVector};
 
 /// Padé degrees, in the order of [`LOG2_THETA`] and [`LOG2_COEFF`].
@@ -118,46 +120,17 @@ const B13: [f64; 14] = [
     1.0,
 ];
 
-/// `c = a b` for square column-major slices; with `qt` both factors are upper
-/// quasi-triangular with the same 2x2-block structure (no two consecutive
-/// non-zero subdiagonal entries), so the product is too and only
-/// `a[i, k] b[k, j]` with `i - 1 <= k <= j + 1` contribute.
-fn prod(qt: bool, c: &mut [f64], a: &[f64], b: &[f64], n: usize) {
-    if !qt {
-        gemm(c, 0.0, 1.0, a, Op::N, b, Op::N, n);
-        return;
-    }
-    // The Scout's sizes: a fixed-size kernel that skips the structurally
-    // zero columns (about three times faster than the general loop at 6).
-    if !crate::gemm::qt_mul(c, a, b, n) {
-        qt_prod(c, a, b, n);
-    }
-}
-
-#[inline(always)]
-fn qt_prod(c: &mut [f64], a: &[f64], b: &[f64], n: usize) {
-    let nn = n * n;
-    let (c, a, b) = (&mut c[..nn], &a[..nn], &b[..nn]);
-    for j in 0..n {
-        let cj = &mut c[j * n..(j + 1) * n];
-        cj.iter_mut().for_each(|x| *x = 0.0);
-        let kmax = (j + 1).min(n - 1);
-        for k in 0..=kmax {
-            let bkj = b[j * n + k];
-            if bkj == 0.0 {
-                continue;
-            }
-            // a[:, k] is non-zero in rows 0..=k+1
-            let rows = (k + 2).min(n);
-            for (ci, ai) in cj[..rows].iter_mut().zip(&a[k * n..k * n + rows]) {
-                *ci += ai * bkj;
-            }
-        }
-        // Rows j+2.. of column j are structurally zero; a 2x2 block's
-        // fill-in at (j+2, j) cannot occur (consecutive subdiagonals).
-        for x in cj.iter_mut().skip(j + 2) {
-            *x = 0.0;
-        }
+/// `c = a b`; with `qt` both factors are upper quasi-triangular with the
+/// same 2x2-block structure, and so is the product (see
+/// [`quasi_triangular_mul`], which skips the structurally zero entries).
+fn prod<D: StateDim>(qt: bool, c: &mut Mat<D>, a: &Mat<D>, b: &Mat<D>)
+where
+    DefaultAllocator: StateAlloc<D>,
+{
+    if qt {
+        quasi_triangular_mul(c, a, b);
+    } else {
+        gemm(c, Accum::Replace, a, Op::N, b, Op::N, 1.0);
     }
 }
 
@@ -320,26 +293,8 @@ where
     ) -> Result<()> {
         let n = T.nrows();
         self.compute_impl(T, scale, out, true)?;
-        gemm(
-            self.t.as_mut_slice(),
-            0.0,
-            1.0,
-            U.as_slice(),
-            Op::N,
-            out.as_slice(),
-            Op::N,
-            n,
-        );
-        gemm(
-            out.as_mut_slice(),
-            0.0,
-            1.0,
-            self.t.as_slice(),
-            Op::N,
-            U.as_slice(),
-            Op::T,
-            n,
-        );
+        gemm(&mut self.t, Accum::Replace, U, Op::N, out, Op::N, 1.0);
+        gemm(out, Accum::Replace, &self.t, Op::N, U, Op::T, 1.0);
         for (j, col) in out.as_mut_slice().chunks_exact_mut(n).enumerate() {
             for (i, x) in col.iter_mut().enumerate() {
                 *x *= d[i] * dinv[j];
@@ -406,13 +361,7 @@ where
             norm = norm1_slice(self.a.as_slice(), n);
         }
         let log2_norm = norm.log2();
-        prod(
-            qt,
-            self.a2.as_mut_slice(),
-            self.a.as_slice(),
-            self.a.as_slice(),
-            n,
-        );
+        prod(qt, &mut self.a2, &self.a, &self.a);
         let mut pn = PowerNorms {
             l1: log2_norm,
             ..PowerNorms::default()
@@ -435,19 +384,19 @@ where
             if pn.d4().max(pn.d6()) <= LOG2_THETA[0] && self.ell(0, log2_norm, 0.0, n) == 0 {
                 break 'pick 3;
             }
-            self.form4(&mut pn, qt, n);
+            self.form4(&mut pn, qt);
             if log2_norm <= LOG2_THETA[1] {
                 break 'pick 5;
             }
             self.norm4(&mut pn, n);
             if pn.d4() <= LOG2_THETA[1] && pn.d6() > LOG2_THETA[1] {
-                self.form6(&mut pn, qt, n);
+                self.form6(&mut pn, qt);
                 self.norm6(&mut pn, n);
             }
             if pn.d4().max(pn.d6()) <= LOG2_THETA[1] && self.ell(1, log2_norm, 0.0, n) == 0 {
                 break 'pick 5;
             }
-            self.form6(&mut pn, qt, n);
+            self.form6(&mut pn, qt);
             if log2_norm <= LOG2_THETA[2] {
                 break 'pick 7;
             }
@@ -498,27 +447,9 @@ where
                 scale_by(&mut self.a4, 0.0625f64.powi(s as i32));
                 scale_by(&mut self.a6, 0.015625f64.powi(s as i32));
             } else {
-                prod(
-                    qt,
-                    self.a2.as_mut_slice(),
-                    self.a.as_slice(),
-                    self.a.as_slice(),
-                    n,
-                );
-                prod(
-                    qt,
-                    self.a4.as_mut_slice(),
-                    self.a2.as_slice(),
-                    self.a2.as_slice(),
-                    n,
-                );
-                prod(
-                    qt,
-                    self.a6.as_mut_slice(),
-                    self.a4.as_slice(),
-                    self.a2.as_slice(),
-                    n,
-                );
+                prod(qt, &mut self.a2, &self.a, &self.a);
+                prod(qt, &mut self.a4, &self.a2, &self.a2);
+                prod(qt, &mut self.a6, &self.a4, &self.a2);
             }
         }
         self.pade(m, qt, n);
@@ -562,16 +493,10 @@ where
         for k in 0..total {
             level_scale *= 2.0;
             let x = if k % 2 == 0 {
-                prod(qt, self.t.as_mut_slice(), out.as_slice(), out.as_slice(), n);
+                prod(qt, &mut self.t, out, out);
                 self.t.as_mut_slice()
             } else {
-                prod(
-                    qt,
-                    out.as_mut_slice(),
-                    self.t.as_slice(),
-                    self.t.as_slice(),
-                    n,
-                );
+                prod(qt, out, &self.t, &self.t);
                 out.as_mut_slice()
             };
             if every_level && level_scale.is_finite() {
@@ -603,15 +528,9 @@ where
     }
 
     /// `A^4` into `a4` unless formed.
-    fn form4(&mut self, pn: &mut PowerNorms, qt: bool, n: usize) {
+    fn form4(&mut self, pn: &mut PowerNorms, qt: bool) {
         if !pn.have4 {
-            prod(
-                qt,
-                self.a4.as_mut_slice(),
-                self.a2.as_slice(),
-                self.a2.as_slice(),
-                n,
-            );
+            prod(qt, &mut self.a4, &self.a2, &self.a2);
             pn.have4 = true;
         }
     }
@@ -625,16 +544,10 @@ where
     }
 
     /// `A^6` into `a6` unless formed.
-    fn form6(&mut self, pn: &mut PowerNorms, qt: bool, n: usize) {
-        self.form4(pn, qt, n);
+    fn form6(&mut self, pn: &mut PowerNorms, qt: bool) {
+        self.form4(pn, qt);
         if !pn.have6 {
-            prod(
-                qt,
-                self.a6.as_mut_slice(),
-                self.a4.as_slice(),
-                self.a2.as_slice(),
-                n,
-            );
+            prod(qt, &mut self.a6, &self.a4, &self.a2);
             pn.have6 = true;
         }
     }
@@ -650,31 +563,19 @@ where
     /// `A^8` into `u` (the Padé-9 term; for m = 13 only its norm) and its
     /// norm unless formed.
     fn form8(&mut self, pn: &mut PowerNorms, qt: bool, n: usize) {
-        self.form4(pn, qt, n);
+        self.form4(pn, qt);
         if pn.l8.is_none() {
-            prod(
-                qt,
-                self.u.as_mut_slice(),
-                self.a4.as_slice(),
-                self.a4.as_slice(),
-                n,
-            );
+            prod(qt, &mut self.u, &self.a4, &self.a4);
             pn.l8 = Some(norm1_slice(self.u.as_slice(), n).log2());
         }
     }
 
     /// `A^10` into `v` (only its norm is used) unless formed.
     fn form10(&mut self, pn: &mut PowerNorms, qt: bool, n: usize) {
-        self.form6(pn, qt, n);
+        self.form6(pn, qt);
         self.norm6(pn, n);
         if pn.l10.is_none() {
-            prod(
-                qt,
-                self.v.as_mut_slice(),
-                self.a4.as_slice(),
-                self.a6.as_slice(),
-                n,
-            );
+            prod(qt, &mut self.v, &self.a4, &self.a6);
             pn.l10 = Some(norm1_slice(self.v.as_slice(), n).log2());
         }
     }
@@ -782,39 +683,21 @@ where
                 [b[13], b[11], b[9]],
                 [&self.a6, &self.a4, &self.a2],
             );
-            prod(
-                qt,
-                self.v.as_mut_slice(),
-                self.a6.as_slice(),
-                self.t.as_slice(),
-                n,
-            );
+            prod(qt, &mut self.v, &self.a6, &self.t);
             add3(
                 &mut self.v,
                 [b[7], b[5], b[3]],
                 [&self.a6, &self.a4, &self.a2],
             );
             ident(&mut self.v, b[1]);
-            prod(
-                qt,
-                self.u.as_mut_slice(),
-                self.a.as_slice(),
-                self.v.as_slice(),
-                n,
-            );
+            prod(qt, &mut self.u, &self.a, &self.v);
             // V = A6 (b12 A6 + b10 A4 + b8 A2) + b6 A6 + b4 A4 + b2 A2 + b0 I
             combine3(
                 &mut self.t,
                 [b[12], b[10], b[8]],
                 [&self.a6, &self.a4, &self.a2],
             );
-            prod(
-                qt,
-                self.v.as_mut_slice(),
-                self.a6.as_slice(),
-                self.t.as_slice(),
-                n,
-            );
+            prod(qt, &mut self.v, &self.a6, &self.t);
             add3(
                 &mut self.v,
                 [b[6], b[4], b[2]],
@@ -848,13 +731,7 @@ where
             add_scaled(&mut self.t, b[9], &self.u);
             add_scaled(&mut self.v, b[8], &self.u);
         }
-        prod(
-            qt,
-            self.u.as_mut_slice(),
-            self.a.as_slice(),
-            self.t.as_slice(),
-            n,
-        );
+        prod(qt, &mut self.u, &self.a, &self.t);
     }
 }
 

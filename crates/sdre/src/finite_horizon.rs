@@ -31,6 +31,7 @@
 
 #![allow(non_snake_case)]
 
+use crate::blas1::symmetrize;
 use crate::care::{CareReport, CareSolver, Start};
 use crate::checks::StabilityCertificate;
 use crate::checks::{check_finite, check_shape, check_symmetric};
@@ -38,7 +39,8 @@ use crate::decoupling::Blocks;
 use crate::dims::{Mat, StateAlloc, StateDim};
 use crate::error::{Result, SdreError};
 use crate::expm::Expm;
-use crate::gemm::{gemm, invert, symmetrize, Op};
+use crate::gemm::{gemm, Accum, Op};
+use crate::lu::invert;
 use crate::lyapunov::LyapunovSolver;
 use crate::problem::RiccatiProblem;
 use crate::settings::Settings;
@@ -298,16 +300,7 @@ where
         let K_ss = &self.care.K;
         // A_cl = A - S K_ss (eq. 8)
         self.acl.copy_from(&p.A);
-        gemm(
-            self.acl.as_mut_slice(),
-            1.0,
-            -1.0,
-            p.S.as_slice(),
-            Op::N,
-            K_ss.as_slice(),
-            Op::N,
-            n,
-        );
+        gemm(&mut self.acl, Accum::Add, &p.S, Op::N, K_ss, Op::N, -1.0);
         // E: A_cl E + E A_cl' = S (eq. 11)
         match self.lyap.refactor(&self.acl) {
             Ok(()) => {
@@ -338,24 +331,22 @@ where
         }
         // W = Y E Y' - E
         gemm(
-            self.t1.as_mut_slice(),
-            0.0,
+            &mut self.t1,
+            Accum::Replace,
+            &self.y,
+            Op::N,
+            &self.e,
+            Op::N,
             1.0,
-            self.y.as_slice(),
-            Op::N,
-            self.e.as_slice(),
-            Op::N,
-            n,
         );
         gemm(
-            self.w.as_mut_slice(),
-            0.0,
-            1.0,
-            self.t1.as_slice(),
+            &mut self.w,
+            Accum::Replace,
+            &self.t1,
             Op::N,
-            self.y.as_slice(),
+            &self.y,
             Op::T,
-            n,
+            1.0,
         );
         self.w -= &self.e;
         symmetrize(&mut self.w);
@@ -364,14 +355,13 @@ where
         self.t2 -= K_ss;
         symmetrize(&mut self.t2);
         gemm(
-            self.t1.as_mut_slice(),
-            0.0,
+            &mut self.t1,
+            Accum::Replace,
+            &self.t2,
+            Op::N,
+            &self.w,
+            Op::N,
             1.0,
-            self.t2.as_slice(),
-            Op::N,
-            self.w.as_slice(),
-            Op::N,
-            n,
         );
         for i in 0..n {
             self.t1[(i, i)] += 1.0;
@@ -388,34 +378,31 @@ where
         }
         // t1 = Delta Y ; e <- inner^-1 (Delta Y) ; t1 <- Y' e = P^-1
         gemm(
-            self.t1.as_mut_slice(),
-            0.0,
+            &mut self.t1,
+            Accum::Replace,
+            &self.t2,
+            Op::N,
+            &self.y,
+            Op::N,
             1.0,
-            self.t2.as_slice(),
-            Op::N,
-            self.y.as_slice(),
-            Op::N,
-            n,
         );
         gemm(
-            self.e.as_mut_slice(),
-            0.0,
+            &mut self.e,
+            Accum::Replace,
+            &self.w,
+            Op::N,
+            &self.t1,
+            Op::N,
             1.0,
-            self.w.as_slice(),
-            Op::N,
-            self.t1.as_slice(),
-            Op::N,
-            n,
         );
         gemm(
-            self.t1.as_mut_slice(),
-            0.0,
-            1.0,
-            self.y.as_slice(),
+            &mut self.t1,
+            Accum::Replace,
+            &self.y,
             Op::T,
-            self.e.as_slice(),
+            &self.e,
             Op::N,
-            n,
+            1.0,
         );
         let K_ss = &self.care.K;
         self.k.copy_from(K_ss);
@@ -423,36 +410,9 @@ where
         symmetrize(&mut self.k);
         let K = &self.k;
         // K_dot = -(A'K + K A - K S K + Q) (eq. 5)
-        gemm(
-            self.t2.as_mut_slice(),
-            0.0,
-            1.0,
-            p.A.as_slice(),
-            Op::T,
-            K.as_slice(),
-            Op::N,
-            n,
-        );
-        gemm(
-            self.e.as_mut_slice(),
-            0.0,
-            1.0,
-            p.S.as_slice(),
-            Op::N,
-            K.as_slice(),
-            Op::N,
-            n,
-        );
-        gemm(
-            self.t1.as_mut_slice(),
-            0.0,
-            1.0,
-            K.as_slice(),
-            Op::N,
-            self.e.as_slice(),
-            Op::N,
-            n,
-        );
+        gemm(&mut self.t2, Accum::Replace, &p.A, Op::T, K, Op::N, 1.0);
+        gemm(&mut self.e, Accum::Replace, &p.S, Op::N, K, Op::N, 1.0);
+        gemm(&mut self.t1, Accum::Replace, K, Op::N, &self.e, Op::N, 1.0);
         for j in 0..n {
             for i in 0..n {
                 self.kdot[(i, j)] =

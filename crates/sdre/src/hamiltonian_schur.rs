@@ -26,7 +26,7 @@
 
 use crate::dims::{Mat, StateAlloc, StateDim};
 use crate::error::{Result, SdreError};
-use crate::gemm::{lu_factor, lu_solve};
+use crate::lu::{lu_factor, lu_solve};
 use crate::schur::real_schur;
 use crate::schur_reorder::{block_eigenvalue, reorder_schur};
 use nalgebra::DefaultAllocator;

@@ -23,16 +23,18 @@
 //! | `verify` | acceptance of every CARE answer ([`CareReport`]) | residual, symmetry, Hurwitz certificate of [`checks`] |
 //! | `sda` | cold CARE (eq. 6) without an initial guess | structure-preserving doubling (Chu, Fan, Lin 2005) |
 //! | `newton_kleinman` | warm CARE from the last control step's K | Kleinman 1968 + exact line search (Benner, Byers 1998) |
-//! | [`lyapunov`] | Lyapunov (eq. 11, Newton steps, PSA terms) and Sylvester | Bartels-Stewart on the real Schur form, with a reusable factorisation |
+//! | [`mod@lyapunov`] | Lyapunov (eq. 11, Newton steps, PSA terms) and Sylvester | Bartels-Stewart on the real Schur form, with a reusable factorisation |
 //! | `hamiltonian_schur` | reference CARE when the SDA gives no verified answer | ordered real Schur form of the Hamiltonian (Laub 1979), symplectic balancing |
 //! | `schur` | real Schur form | Householder Hessenberg + Francis double-shift QR |
 //! | `schur_reorder` | stable eigenvalues first in a real Schur form | swaps of adjacent 1x1 / 2x2 blocks (Bai, Demmel 1993) |
-//! | [`expm`] | `e^{A_cl tau}` (eq. 10) | Al-Mohy-Higham 2009 scaling and squaring, Padé 3..13, exact diagonal of triangular input |
+//! | [`mod@expm`] | `e^{A_cl tau}` (eq. 10) | Al-Mohy-Higham 2009 scaling and squaring, Padé 3..13, exact diagonal of triangular input |
 //! | [`finite_horizon`] | `K(x, t)` and `K_dot` (eqs. 5, 8-12) | overflow-free rearrangement of eq. 10 |
 //! | [`psa`] | eqs. 32-38, precomputed and online forms | one Schur factorisation of `A_cl0` for all terms |
 //! | [`checks`] | residual, symmetry, Hurwitz certificate with a margin, PBH diagnosis | shifted Lyapunov certificate, eigenvalues as fallback |
 //! | [`problem`] | validated `(A, S, Q)` | shapes, finiteness, symmetry, R > 0, S >= 0 (Q any symmetric) |
 //! | `decoupling` | independent subsystems (the Scout's arms) | connected components of the coupling graph; every solver runs per block |
+//! | `gemm`, `lu`, `cholesky`, `blas1` | matrix products, LU, Cholesky, dot products and norms on column-major storage | column-axpy loops |
+//! | `fixed_size` | the choice of a kernel's fixed-size copy for the control loop's sizes (12 and 6 states) | one dispatch for every kernel |
 //!
 //! * **Cold CARE: SDA.** It needs no stabilising initial guess, works on
 //!   n x n blocks only (an LU and five products per step), converges
@@ -64,7 +66,7 @@
 //!   stabilisable" and "not detectable" from "ill-conditioned"); a gain that
 //!   fails the checks is never returned.
 //! * **Own kernels**: the real Schur form, LU and the matrix products are
-//!   written here (`schur.rs`, `dense.rs`). nalgebra's `Schur` has no
+//!   written here (`schur.rs`, `lu.rs`, `gemm.rs`). nalgebra's `Schur` has no
 //!   exceptional shifts and did not converge on the Scout's closed loop (two
 //!   identical arms give a derogatory matrix), and its statically sized
 //!   product is about 3x slower than a column-axpy loop at n = 12. faer was
@@ -100,16 +102,20 @@
 //! ```
 #![allow(non_snake_case)]
 
+mod blas1;
 mod care;
 pub mod checks;
+mod cholesky;
 mod decoupling;
 pub mod dims;
 pub mod error;
 pub mod expm;
 mod expm_triangular;
 pub mod finite_horizon;
+mod fixed_size;
 mod gemm;
 mod hamiltonian_schur;
+mod lu;
 pub mod lyapunov;
 mod newton_kleinman;
 pub mod problem;

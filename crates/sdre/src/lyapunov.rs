@@ -15,11 +15,13 @@
 
 #![allow(non_snake_case)]
 
+use crate::blas1::symmetrize;
 use crate::checks::{check_finite, check_shape, max_real_part_schur, schur};
 use crate::decoupling::Blocks;
 use crate::dims::{Mat, StateAlloc, StateDim};
 use crate::error::{Result, SdreError};
-use crate::gemm::{mul, symmetrize, Op};
+use crate::fixed_size::{self, SizedKernel};
+use crate::gemm::{gemm, Accum, Op};
 use nalgebra::allocator::Allocator;
 use nalgebra::{DMatrix, DefaultAllocator, Dyn, OMatrix, OVector, U1};
 
@@ -122,8 +124,8 @@ fn small_sylvester(
 /// (length `p q`) receives `Y'` so both inner products run over contiguous
 /// memory. With `symmetric` (only valid for `T1 = T2` and symmetric `C`) the
 /// blocks above the diagonal are copied from below, halving the work.
-/// The Scout's sizes (12 and 6) run copies with the size a compile-time
-/// constant.
+/// The control loop's sizes (with `p = q`) run copies with the size a
+/// compile-time constant (`fixed_size.rs`).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn quasi_triangular_sylvester(
     t1: &[f64],
@@ -136,30 +138,59 @@ pub(crate) fn quasi_triangular_sylvester(
     b2: &mut [(usize, usize)],
     symmetric: bool,
 ) -> Result<()> {
-    match (p, q) {
-        (12, 12) => sylvester_kernel(
-            &t1[..144],
-            12,
-            &t2[..144],
-            12,
-            &mut c[..144],
-            &mut yt[..144],
-            b1,
-            b2,
-            symmetric,
-        ),
-        (6, 6) => sylvester_kernel(
-            &t1[..36],
-            6,
-            &t2[..36],
-            6,
-            &mut c[..36],
-            &mut yt[..36],
-            b1,
-            b2,
-            symmetric,
-        ),
-        _ => sylvester_kernel(t1, p, t2, q, c, yt, b1, b2, symmetric),
+    fixed_size::run(QuasiTriangularSylvester {
+        t1,
+        p,
+        t2,
+        q,
+        c,
+        yt,
+        b1,
+        b2,
+        symmetric,
+    })
+}
+
+/// The operands of one [`quasi_triangular_sylvester`].
+struct QuasiTriangularSylvester<'a> {
+    t1: &'a [f64],
+    p: usize,
+    t2: &'a [f64],
+    q: usize,
+    c: &'a mut [f64],
+    yt: &'a mut [f64],
+    b1: &'a mut [(usize, usize)],
+    b2: &'a mut [(usize, usize)],
+    symmetric: bool,
+}
+
+impl SizedKernel for QuasiTriangularSylvester<'_> {
+    type Output = Result<()>;
+
+    fn order(&self) -> Option<usize> {
+        (self.p == self.q).then_some(self.p)
+    }
+
+    #[inline(always)]
+    fn fixed<const N: usize, const NN: usize>(self) -> Result<()> {
+        let s = self;
+        sylvester_kernel(
+            &s.t1[..NN],
+            N,
+            &s.t2[..NN],
+            N,
+            &mut s.c[..NN],
+            &mut s.yt[..NN],
+            s.b1,
+            s.b2,
+            s.symmetric,
+        )
+    }
+
+    #[inline(always)]
+    fn general(self) -> Result<()> {
+        let s = self;
+        sylvester_kernel(s.t1, s.p, s.t2, s.q, s.c, s.yt, s.b1, s.b2, s.symmetric)
     }
 }
 
@@ -197,10 +228,10 @@ fn sylvester_kernel(
                     // C[i, j] - sum_{k < i0} T1[k, i] Y[k, j] - sum_{l < j0} Y[i, l] T2[l, j]
                     let t1i = &t1[i * p..i * p + i0];
                     let yj = &c[j * p..j * p + i0];
-                    let s1 = crate::gemm::dot(t1i, yj);
+                    let s1 = crate::blas1::dot(t1i, yj);
                     let t2j = &t2[j * q..j * q + j0];
                     let yi = &yt[i * q..i * q + j0];
-                    let s2 = crate::gemm::dot(t2j, yi);
+                    let s2 = crate::blas1::dot(t2j, yi);
                     r[rr + cc * pi] = c[j * p + i] - s1 - s2;
                 }
             }
@@ -590,8 +621,8 @@ where
             }
         }
         // X = U' C U
-        mul(&mut self.tmp, &self.U, Op::T, X, Op::N);
-        mul(X, &self.tmp, Op::N, &self.U, Op::N);
+        gemm(&mut self.tmp, Accum::Replace, &self.U, Op::T, X, Op::N, 1.0);
+        gemm(X, Accum::Replace, &self.tmp, Op::N, &self.U, Op::N, 1.0);
         let t = if transposed {
             X.as_mut_slice().reverse();
             &self.Tr
@@ -613,8 +644,8 @@ where
             X.as_mut_slice().reverse();
         }
         // X = U Y U'
-        mul(&mut self.tmp, &self.U, Op::N, X, Op::N);
-        mul(X, &self.tmp, Op::N, &self.U, Op::T);
+        gemm(&mut self.tmp, Accum::Replace, &self.U, Op::N, X, Op::N, 1.0);
+        gemm(X, Accum::Replace, &self.tmp, Op::N, &self.U, Op::T, 1.0);
         for (xj, &fj) in X.as_mut_slice().chunks_exact_mut(n).zip(post) {
             for (x, &fi) in xj.iter_mut().zip(post) {
                 *x *= fi * fj;

@@ -23,10 +23,11 @@
 
 #![allow(non_snake_case)]
 
+use crate::blas1::{add_scaled, fro, symmetrize};
 use crate::checks::care_residual_into;
 use crate::dims::{Mat, StateAlloc, StateDim};
 use crate::error::{Result, SdreError};
-use crate::gemm::{gemm, Op};
+use crate::gemm::{gemm, Accum, Op};
 use crate::lyapunov::LyapunovSolver;
 use nalgebra::DefaultAllocator;
 
@@ -152,16 +153,7 @@ where
     for it in 1..=max_iter {
         // acl = A - S K
         w.acl.copy_from(A);
-        gemm(
-            w.acl.as_mut_slice(),
-            1.0,
-            -1.0,
-            S.as_slice(),
-            Op::N,
-            K.as_slice(),
-            Op::N,
-            n,
-        );
+        gemm(&mut w.acl, Accum::Add, S, Op::N, K, Op::N, -1.0);
         w.lyap.refactor(&w.acl)?;
         let mre = w.lyap.max_real_part();
         if mre.is_nan() || mre >= 0.0 {
@@ -175,7 +167,7 @@ where
         for (c, r) in w.c.as_mut_slice().iter_mut().zip(w.res.as_slice()) {
             *c = -r;
         }
-        crate::gemm::symmetrize(&mut w.c);
+        symmetrize(&mut w.c);
         w.lyap.solve_into(&w.c, &mut w.kn)?;
         // Newton direction N (into c).
         w.c.copy_from(&w.kn);
@@ -183,26 +175,8 @@ where
             1.0
         } else {
             // V = N S N (into t2) and the exact line search.
-            gemm(
-                w.t1.as_mut_slice(),
-                0.0,
-                1.0,
-                S.as_slice(),
-                Op::N,
-                w.c.as_slice(),
-                Op::N,
-                n,
-            );
-            gemm(
-                w.t2.as_mut_slice(),
-                0.0,
-                1.0,
-                w.c.as_slice(),
-                Op::N,
-                w.t1.as_slice(),
-                Op::N,
-                n,
-            );
+            gemm(&mut w.t1, Accum::Replace, S, Op::N, &w.c, Op::N, 1.0);
+            gemm(&mut w.t2, Accum::Replace, &w.c, Op::N, &w.t1, Op::N, 1.0);
             let a = w.res.norm_squared();
             let b = w.res.dot(&w.t2);
             let c = w.t2.norm_squared();
@@ -214,17 +188,13 @@ where
         };
         // kn = K + t N
         w.kn.copy_from(&*K);
-        crate::gemm::add_scaled(&mut w.kn, t, &w.c);
+        add_scaled(&mut w.kn, t, &w.c);
         let (r, scale) = care_residual_into(A, S, Q, &w.kn, &mut w.res, &mut w.t1, &mut w.t2);
         // Rounding floor of this step: Bartels-Stewart's backward error
         // bound, n eps ||A_cl|| ||N|| (Higham, Accuracy and Stability, ch. 16),
         // in units of the residual scale.
-        let floor = 4.0
-            * n as f64
-            * f64::EPSILON
-            * crate::gemm::fro(w.acl.as_slice())
-            * crate::gemm::fro(w.c.as_slice())
-            / scale;
+        let floor =
+            4.0 * n as f64 * f64::EPSILON * fro(w.acl.as_slice()) * fro(w.c.as_slice()) / scale;
         if !r.is_finite() {
             return Err(SdreError::NoConvergence {
                 method: "Newton-Kleinman",

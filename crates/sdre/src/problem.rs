@@ -3,10 +3,10 @@
 
 #![allow(non_snake_case)]
 
+use crate::blas1::symmetrize;
 use crate::checks::{check_finite, check_shape, check_symmetric, is_psd};
 use crate::dims::{InputAlloc, Mat, StateAlloc, StateDim};
 use crate::error::{Result, SdreError};
-use crate::gemm::symmetrize;
 use nalgebra::{Cholesky, DefaultAllocator, Dim, OMatrix};
 
 /// Validated data of the CARE `A'K + KA - K S K + Q = 0` (eq. 6) with

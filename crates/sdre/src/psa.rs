@@ -31,11 +31,12 @@
 
 #![allow(non_snake_case)]
 
+use crate::blas1::{fro, symmetrize};
 use crate::care::CareSolver;
 use crate::checks::{care_residual_into, check_finite, check_shape, check_symmetric};
 use crate::dims::{Mat, StateAlloc, StateDim};
 use crate::error::{Result, SdreError};
-use crate::gemm::{fro, gemm, symmetrize, Op};
+use crate::gemm::{gemm, Accum, Op};
 use crate::lyapunov::LyapunovSolver;
 use crate::problem::RiccatiProblem;
 use crate::settings::Settings;
@@ -110,16 +111,7 @@ where
         let n = p0.n();
         let sol = CareSolver::<D>::new(n, Settings::default())?.solve_cold(p0)?;
         let mut acl = p0.A.clone();
-        gemm(
-            acl.as_mut_slice(),
-            1.0,
-            -1.0,
-            p0.S.as_slice(),
-            Op::N,
-            sol.K.as_slice(),
-            Op::N,
-            n,
-        );
+        gemm(&mut acl, Accum::Add, &p0.S, Op::N, &sol.K, Op::N, -1.0);
         let lyap = LyapunovSolver::new(&acl)?;
         let mut terms = vec![sol.K.clone(); max_order + 1];
         for t in terms.iter_mut().skip(1) {
@@ -141,16 +133,7 @@ where
         let (lower, upper) = self.terms.split_at_mut(order);
         let prev = &lower[order - 1];
         // c = -(K_{n-1} dA + dA' K_{n-1})
-        gemm(
-            self.t1.as_mut_slice(),
-            0.0,
-            1.0,
-            prev.as_slice(),
-            Op::N,
-            dA.as_slice(),
-            Op::N,
-            n,
-        );
+        gemm(&mut self.t1, Accum::Replace, prev, Op::N, dA, Op::N, 1.0);
         for j in 0..n {
             for i in 0..n {
                 self.c[(i, j)] = -(self.t1[(i, j)] + self.t1[(j, i)]);
@@ -159,48 +142,44 @@ where
         // + sum_{m=1}^{n-1} K_m S0 K_{n-m}
         for m in 1..order {
             gemm(
-                self.t2.as_mut_slice(),
-                0.0,
+                &mut self.t2,
+                Accum::Replace,
+                &self.p0.S,
+                Op::N,
+                &lower[order - m],
+                Op::N,
                 1.0,
-                self.p0.S.as_slice(),
-                Op::N,
-                lower[order - m].as_slice(),
-                Op::N,
-                n,
             );
             gemm(
-                self.c.as_mut_slice(),
-                1.0,
-                1.0,
-                lower[m].as_slice(),
+                &mut self.c,
+                Accum::Add,
+                &lower[m],
                 Op::N,
-                self.t2.as_slice(),
+                &self.t2,
                 Op::N,
-                n,
+                1.0,
             );
         }
         // + sum_{m=0}^{n-1} K_m dS K_{n-1-m}
         if let Some(dS) = dS {
             for m in 0..order {
                 gemm(
-                    self.t2.as_mut_slice(),
-                    0.0,
+                    &mut self.t2,
+                    Accum::Replace,
+                    dS,
+                    Op::N,
+                    &lower[order - 1 - m],
+                    Op::N,
                     1.0,
-                    dS.as_slice(),
-                    Op::N,
-                    lower[order - 1 - m].as_slice(),
-                    Op::N,
-                    n,
                 );
                 gemm(
-                    self.c.as_mut_slice(),
-                    1.0,
-                    1.0,
-                    lower[m].as_slice(),
+                    &mut self.c,
+                    Accum::Add,
+                    &lower[m],
                     Op::N,
-                    self.t2.as_slice(),
+                    &self.t2,
                     Op::N,
-                    n,
+                    1.0,
                 );
             }
         }

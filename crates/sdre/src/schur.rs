@@ -9,6 +9,8 @@
 //! non-zero `T[i+1, i]` marks a 2x2 diagonal block (complex pair, or a real
 //! pair left unsplit — callers handle both).
 
+use crate::fixed_size::{self, SizedKernel};
+
 /// Householder vector for `x` (length 2 or 3): returns `(u, beta, alpha)` with
 /// `(I - beta u u') x = alpha e1`; `beta = 0` when `x = 0`.
 #[inline(always)]
@@ -156,14 +158,34 @@ pub(crate) fn real_schur(h: &mut [f64], z: &mut [f64], n: usize) -> bool {
 
 /// [`real_schur`] returning the number of QR sweeps, `None` on failure.
 ///
-/// The sizes of the Scout problem (12 states, 6 per arm) get their own
-/// copies of the algorithm with `n` a compile-time constant (bounds checks
-/// and index arithmetic fold away; about twice as fast at n = 12).
+/// The control loop's sizes run copies of the algorithm with `n` a
+/// compile-time constant (`fixed_size.rs`; about twice as fast at n = 12).
 pub(crate) fn real_schur_sweeps(h: &mut [f64], z: &mut [f64], n: usize) -> Option<usize> {
-    match n {
-        12 => schur_kernel(&mut h[..144], &mut z[..144], 12),
-        6 => schur_kernel(&mut h[..36], &mut z[..36], 6),
-        _ => schur_kernel(h, z, n),
+    fixed_size::run(RealSchur { h, z, n })
+}
+
+/// The operands of one [`real_schur_sweeps`].
+struct RealSchur<'a> {
+    h: &'a mut [f64],
+    z: &'a mut [f64],
+    n: usize,
+}
+
+impl SizedKernel for RealSchur<'_> {
+    type Output = Option<usize>;
+
+    fn order(&self) -> Option<usize> {
+        Some(self.n)
+    }
+
+    #[inline(always)]
+    fn fixed<const N: usize, const NN: usize>(self) -> Option<usize> {
+        schur_kernel(&mut self.h[..NN], &mut self.z[..NN], N)
+    }
+
+    #[inline(always)]
+    fn general(self) -> Option<usize> {
+        schur_kernel(self.h, self.z, self.n)
     }
 }
 

@@ -32,15 +32,16 @@
 //! works on n x n blocks only (the sign function iterates on 2n x 2n), needs
 //! no eigenvalue reordering (which neither nalgebra nor faer provides), and
 //! every step is an LU and five products, which the small kernels in
-//! `dense.rs` do fast at n = 12. `I + G_k H_k` is always invertible because
+//! `lu.rs` and `gemm.rs` do fast at n = 12. `I + G_k H_k` is always invertible because
 //! `G_k, H_k >= 0` (their product has non-negative eigenvalues).
 
 #![allow(non_snake_case)]
 
+use crate::blas1::{fro, symmetrize};
 use crate::dims::{Mat, StateAlloc, StateDim};
 use crate::error::{Result, SdreError};
-use crate::gemm::fro;
-use crate::gemm::{gemm, invert, ln_abs_det, lu_factor, lu_inverse, lu_solve, symmetrize, Op};
+use crate::gemm::{gemm, Accum, Op};
+use crate::lu::{invert, ln_abs_det, lu_factor, lu_inverse, lu_solve};
 use nalgebra::{DefaultAllocator, OVector, U1};
 
 /// Scratch of the SDA (owned by [`crate::CareSolver`]).
@@ -164,31 +165,13 @@ where
             continue;
         }
         // x2 = A_g^-1 S ; w = A_g' + Q x2
-        gemm(
-            w.x2.as_mut_slice(),
-            0.0,
-            1.0,
-            w.x1.as_slice(),
-            Op::N,
-            S.as_slice(),
-            Op::N,
-            n,
-        );
+        gemm(&mut w.x2, Accum::Replace, &w.x1, Op::N, S, Op::N, 1.0);
         for j in 0..n {
             for i in 0..n {
                 w.w[(i, j)] = A[(j, i)] - if i == j { gamma } else { 0.0 };
             }
         }
-        gemm(
-            w.w.as_mut_slice(),
-            1.0,
-            1.0,
-            Q.as_slice(),
-            Op::N,
-            w.x2.as_slice(),
-            Op::N,
-            n,
-        );
+        gemm(&mut w.w, Accum::Add, Q, Op::N, &w.x2, Op::N, 1.0);
         // t2 = W_g^-1
         let rc2 = invert(w.w.as_mut_slice(), piv, w.t2.as_mut_slice(), n);
         if rc2 < 1e-14 {
@@ -203,35 +186,24 @@ where
         }
         // G_0 = 2g x2 W^-1
         gemm(
-            w.gk.as_mut_slice(),
-            0.0,
+            &mut w.gk,
+            Accum::Replace,
+            &w.x2,
+            Op::N,
+            &w.t2,
+            Op::N,
             2.0 * gamma,
-            w.x2.as_slice(),
-            Op::N,
-            w.t2.as_slice(),
-            Op::N,
-            n,
         );
         // H_0 = 2g W^-1 (Q A_g^-1)
+        gemm(&mut w.w, Accum::Replace, Q, Op::N, &w.x1, Op::N, 1.0);
         gemm(
-            w.w.as_mut_slice(),
-            0.0,
-            1.0,
-            Q.as_slice(),
+            &mut w.hk,
+            Accum::Replace,
+            &w.t2,
             Op::N,
-            w.x1.as_slice(),
+            &w.w,
             Op::N,
-            n,
-        );
-        gemm(
-            w.hk.as_mut_slice(),
-            0.0,
             2.0 * gamma,
-            w.t2.as_slice(),
-            Op::N,
-            w.w.as_slice(),
-            Op::N,
-            n,
         );
         symmetrize(&mut w.gk);
         symmetrize(&mut w.hk);
@@ -248,16 +220,7 @@ where
     let mut stalled = 0;
     for k in 1..=max_iter {
         // w = I + G H
-        gemm(
-            w.w.as_mut_slice(),
-            0.0,
-            1.0,
-            w.gk.as_slice(),
-            Op::N,
-            w.hk.as_slice(),
-            Op::N,
-            n,
-        );
+        gemm(&mut w.w, Accum::Replace, &w.gk, Op::N, &w.hk, Op::N, 1.0);
         for i in 0..n {
             w.w[(i, i)] += 1.0;
         }
@@ -276,26 +239,8 @@ where
         // 10 with eps = 1e-7 lost two digits).
         if umin / umax > 1e-6 {
             lu_inverse(w.w.as_slice(), piv, w.t2.as_mut_slice(), n);
-            gemm(
-                w.x1.as_mut_slice(),
-                0.0,
-                1.0,
-                w.t2.as_slice(),
-                Op::N,
-                w.ak.as_slice(),
-                Op::N,
-                n,
-            );
-            gemm(
-                w.x2.as_mut_slice(),
-                0.0,
-                1.0,
-                w.t2.as_slice(),
-                Op::N,
-                w.gk.as_slice(),
-                Op::N,
-                n,
-            );
+            gemm(&mut w.x1, Accum::Replace, &w.t2, Op::N, &w.ak, Op::N, 1.0);
+            gemm(&mut w.x2, Accum::Replace, &w.t2, Op::N, &w.gk, Op::N, 1.0);
         } else {
             w.x1.copy_from(&w.ak);
             lu_solve(w.w.as_slice(), piv, w.x1.as_mut_slice(), n, n);
@@ -303,60 +248,15 @@ where
             lu_solve(w.w.as_slice(), piv, w.x2.as_mut_slice(), n, n);
         }
         // H += A' (H x1)
-        gemm(
-            w.t1.as_mut_slice(),
-            0.0,
-            1.0,
-            w.hk.as_slice(),
-            Op::N,
-            w.x1.as_slice(),
-            Op::N,
-            n,
-        );
-        gemm(
-            w.w.as_mut_slice(),
-            0.0,
-            1.0,
-            w.ak.as_slice(),
-            Op::T,
-            w.t1.as_slice(),
-            Op::N,
-            n,
-        );
+        gemm(&mut w.t1, Accum::Replace, &w.hk, Op::N, &w.x1, Op::N, 1.0);
+        gemm(&mut w.w, Accum::Replace, &w.ak, Op::T, &w.t1, Op::N, 1.0);
         let dh = fro(w.w.as_slice());
         w.hk += &w.w;
         // G += (A x2) A'
-        gemm(
-            w.t1.as_mut_slice(),
-            0.0,
-            1.0,
-            w.ak.as_slice(),
-            Op::N,
-            w.x2.as_slice(),
-            Op::N,
-            n,
-        );
-        gemm(
-            w.gk.as_mut_slice(),
-            1.0,
-            1.0,
-            w.t1.as_slice(),
-            Op::N,
-            w.ak.as_slice(),
-            Op::T,
-            n,
-        );
+        gemm(&mut w.t1, Accum::Replace, &w.ak, Op::N, &w.x2, Op::N, 1.0);
+        gemm(&mut w.gk, Accum::Add, &w.t1, Op::N, &w.ak, Op::T, 1.0);
         // A = A x1
-        gemm(
-            w.t1.as_mut_slice(),
-            0.0,
-            1.0,
-            w.ak.as_slice(),
-            Op::N,
-            w.x1.as_slice(),
-            Op::N,
-            n,
-        );
+        gemm(&mut w.t1, Accum::Replace, &w.ak, Op::N, &w.x1, Op::N, 1.0);
         std::mem::swap(&mut w.ak, &mut w.t1);
         symmetrize(&mut w.gk);
         symmetrize(&mut w.hk);

@@ -6,13 +6,13 @@
 
 #![allow(non_snake_case)]
 
+use crate::blas1::fro;
 use crate::care::{CareMethod, CareReport};
 use crate::checks::{
     care_residual_into, certify_hurwitz, max_real_eigenvalue, StabilityCertificate,
 };
 use crate::dims::{Mat, StateAlloc, StateDim};
 use crate::error::{Result, SdreError};
-use crate::gemm::fro;
 use crate::newton_kleinman::NkWork;
 use crate::problem::RiccatiProblem;
 use crate::settings::Settings;
