@@ -107,7 +107,7 @@ where
     kw: Mat<D>,
     kr: Mat<D>,
     /// Solvers of the independent subsystems.
-    split: Option<Blocks<Sub>>,
+    split: Option<Blocks<Subsystem>>,
     decouple: bool,
 }
 
@@ -127,20 +127,22 @@ where
     Predicted(&'a Mat<D>),
 }
 
+/// The solver of one independent subsystem, with its problem and guess
+/// buffers (the blocks gathered from the whole problem).
 #[derive(Clone, Debug)]
-struct Sub {
+struct Subsystem {
     solver: CareSolver<Dyn>,
     p: RiccatiProblem<Dyn>,
     k0: DMatrix<f64>,
 }
 
-impl Sub {
+impl Subsystem {
     /// The solver of a `k`-state subsystem (which does not split again).
     fn new(k: usize, settings: Settings) -> Result<Self> {
         let mut solver = CareSolver::<Dyn>::new(k, settings)?;
         solver.no_decoupling();
         let z = DMatrix::zeros(k, k);
-        Ok(Sub {
+        Ok(Subsystem {
             solver,
             p: RiccatiProblem {
                 A: z.clone(),
@@ -279,8 +281,8 @@ where
             let split = self.split.get_or_insert_with(|| Blocks::new(p.n()));
             let several = split.split(
                 &[p.A.as_slice(), p.S.as_slice(), p.Q.as_slice()],
-                |sub: &Sub| sub.k0.nrows(),
-                |k| Sub::new(k, settings),
+                |sub: &Subsystem| sub.k0.nrows(),
+                |k| Subsystem::new(k, settings),
             )?;
             if several {
                 return self.run_split(p, start);

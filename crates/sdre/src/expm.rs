@@ -184,22 +184,24 @@ where
     /// Workspaces of the independent blocks of a block-diagonal (after a
     /// permutation) argument: `exp` of such a matrix is the block diagonal
     /// of the blocks' exponentials, each scaled for its own norm.
-    split: Option<Blocks<Sub>>,
+    split: Option<Blocks<Subsystem>>,
 }
 
+/// The exponential workspace of one independent block, with its argument
+/// and result buffers.
 #[derive(Clone, Debug)]
-struct Sub {
+struct Subsystem {
     expm: Expm<Dyn>,
     a: DMatrix<f64>,
     out: DMatrix<f64>,
 }
 
-impl Sub {
+impl Subsystem {
     /// The workspace of a `k x k` block (which does not split again).
     fn new(k: usize) -> Self {
         let mut expm = Expm::<Dyn>::new(k);
         expm.split = None;
-        Sub {
+        Subsystem {
             expm,
             a: DMatrix::zeros(k, k),
             out: DMatrix::zeros(k, k),
@@ -246,8 +248,8 @@ where
         if let Some(split) = self.split.as_mut() {
             let several = split.split(
                 &[A.as_slice()],
-                |sub: &Sub| sub.a.nrows(),
-                |k| Ok::<_, SdreError>(Sub::new(k)),
+                |sub: &Subsystem| sub.a.nrows(),
+                |k| Ok::<_, SdreError>(Subsystem::new(k)),
             )?;
             if several {
                 check_finite("A", A)?;

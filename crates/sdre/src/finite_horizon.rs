@@ -90,19 +90,21 @@ where
     /// Finite-horizon workspaces of the independent subsystems
     /// (`decoupling.rs`): with `A`, `S`, `Q` and `F` block diagonal after a
     /// permutation, eqs. (8)-(12) hold block by block.
-    split: Option<Blocks<Sub>>,
+    split: Option<Blocks<Subsystem>>,
     decouple: bool,
 }
 
+/// The finite-horizon workspace of one independent subsystem, with its
+/// problem, final weight and guess buffers.
 #[derive(Clone, Debug)]
-struct Sub {
+struct Subsystem {
     fh: FiniteHorizon<Dyn>,
     p: RiccatiProblem<Dyn>,
     f: DMatrix<f64>,
     guess: DMatrix<f64>,
 }
 
-impl Sub {
+impl Subsystem {
     /// The workspace of a `k`-state subsystem, which does not split again
     /// (its A, S, Q, F form one component).
     fn new(k: usize, settings: Settings) -> Result<Self> {
@@ -111,7 +113,7 @@ impl Sub {
         fh.split = None;
         fh.care.no_decoupling();
         let z = DMatrix::zeros(k, k);
-        Ok(Sub {
+        Ok(Subsystem {
             fh,
             p: RiccatiProblem::from_s(&z, &z, &z)?,
             f: z.clone(),
@@ -211,8 +213,8 @@ where
             let split = self.split.get_or_insert_with(|| Blocks::new(n));
             let several = split.split(
                 &[p.A.as_slice(), p.S.as_slice(), p.Q.as_slice(), F.as_slice()],
-                |sub: &Sub| sub.f.nrows(),
-                |k| Sub::new(k, settings),
+                |sub: &Subsystem| sub.f.nrows(),
+                |k| Subsystem::new(k, settings),
             )?;
             if several {
                 return self.run_split(p, F, tau, guess);

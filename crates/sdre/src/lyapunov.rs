@@ -352,7 +352,7 @@ where
     b2: OVector<(usize, usize), D>,
     /// Independent subsystems of `A` (`decoupling.rs`), when it has more
     /// than one and `decouple` is set.
-    split: Option<Blocks<Sub>>,
+    split: Option<Blocks<Subsystem>>,
     decouple: bool,
     /// `U`, `T`, `d`, `dinv` hold the whole factorisation (assembled lazily
     /// from the components' after a split factorisation).
@@ -361,8 +361,10 @@ where
     tr_valid: bool,
 }
 
+/// The solver of one independent subsystem, with its right-hand side and
+/// solution buffers.
 #[derive(Clone, Debug)]
-struct Sub {
+struct Subsystem {
     solver: LyapunovSolver<Dyn>,
     c: DMatrix<f64>,
     x: DMatrix<f64>,
@@ -432,11 +434,11 @@ where
             let split = self.split.get_or_insert_with(|| Blocks::new(n));
             let several = split.split(
                 &[A.as_slice()],
-                |sub: &Sub| sub.c.nrows(),
+                |sub: &Subsystem| sub.c.nrows(),
                 |k| {
                     let mut stable = DMatrix::zeros(k, k);
                     stable.fill_diagonal(-1.0);
-                    Ok::<_, SdreError>(Sub {
+                    Ok::<_, SdreError>(Subsystem {
                         solver: LyapunovSolver::<Dyn>::with_decoupling(&stable, false)?,
                         c: stable.clone(),
                         x: stable,
