@@ -22,7 +22,8 @@
 //! E(t) of eq (59) is checked at every control instant (every `gain_period`
 //! in the continuous loop).
 
-use nalgebra::{SMatrix, SVector, Vector3};
+use nalgebra::{Const, SVector, Vector3};
+use osmc::nominal::StateMatrix;
 use osmc::{Controller, Joints, Reference, State, StepOutput, ARMS, DOF, STATES};
 
 use crate::error::{ControlFailure, DlccError, Result};
@@ -194,10 +195,10 @@ impl SimSettings {
     }
 }
 
-type Vec12 = SVector<f64, STATES>;
-type Mat12 = SMatrix<f64, STATES, STATES>;
+/// The closed loop's state `[q; q_dot]`.
+type StateVector = SVector<f64, STATES>;
 
-fn split(y: &Vec12) -> State {
+fn split(y: &StateVector) -> State {
     State {
         q: y.fixed_rows::<DOF>(0).into_owned(),
         qd: y.fixed_rows::<DOF>(DOF).into_owned(),
@@ -249,12 +250,12 @@ impl Loop<'_> {
     }
 
     /// Plant derivative under the torque of the last `control`.
-    fn plant_rate(&mut self, t: f64, x: &State) -> Result<Vec12> {
+    fn plant_rate(&mut self, t: f64, x: &State) -> Result<StateVector> {
         let mut qdd = Joints::zeros();
         let tau = self.out.torque;
         let r = self.reference_now;
         self.plant.acceleration(x, &tau, &r, &mut qdd)?;
-        let mut d = Vec12::zeros();
+        let mut d = StateVector::zeros();
         d.fixed_rows_mut::<DOF>(0).copy_from(&x.qd);
         d.fixed_rows_mut::<DOF>(DOF).copy_from(&qdd);
         if !d.iter().all(|v| v.is_finite()) {
@@ -267,7 +268,7 @@ impl Loop<'_> {
     }
 
     /// Closed-loop derivative: controller (gain held) then plant.
-    fn closed_rate(&mut self, t: f64, y: &Vec12) -> Result<Vec12> {
+    fn closed_rate(&mut self, t: f64, y: &StateVector) -> Result<StateVector> {
         let x = split(y);
         self.control(t, &x, false)?;
         self.plant_rate(t, &x)
@@ -439,7 +440,7 @@ pub fn simulate(
             .is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed))
     };
     let r0 = reference.at(0.0)?;
-    let mut y = Vec12::zeros();
+    let mut y = StateVector::zeros();
     y.fixed_rows_mut::<DOF>(0).copy_from(&r0.q);
     y.fixed_rows_mut::<DOF>(DOF).copy_from(&r0.qd);
     let data = plant.robot().data();
@@ -560,7 +561,7 @@ pub fn simulate(
 }
 
 /// Classical RK4 on the plant with the held torque of the last control.
-fn rk4(lp: &mut Loop<'_>, t: f64, y: &Vec12, h: f64) -> Result<Vec12> {
+fn rk4(lp: &mut Loop<'_>, t: f64, y: &StateVector, h: f64) -> Result<StateVector> {
     let k1 = lp.plant_rate(t, &split(y))?;
     let k2 = lp.plant_rate(t + h / 2.0, &split(&(y + k1 * (h / 2.0))))?;
     let k3 = lp.plant_rate(t + h / 2.0, &split(&(y + k2 * (h / 2.0))))?;
@@ -576,11 +577,11 @@ const ROS2_GAMMA: f64 = 1.0 + std::f64::consts::FRAC_1_SQRT_2;
 fn rosenbrock_matrix(
     lp: &mut Loop<'_>,
     t: f64,
-    y: &Vec12,
+    y: &StateVector,
     h: f64,
-) -> Result<nalgebra::LU<f64, nalgebra::U12, nalgebra::U12>> {
+) -> Result<nalgebra::LU<f64, Const<STATES>, Const<STATES>>> {
     let f0 = lp.closed_rate(t, y)?;
-    let mut jac = Mat12::zeros();
+    let mut jac = StateMatrix::zeros();
     for j in 0..STATES {
         let delta = 1e-7 * y[j].abs().max(1e-2);
         let mut yp = *y;
@@ -588,7 +589,7 @@ fn rosenbrock_matrix(
         let fj = lp.closed_rate(t, &yp)?;
         jac.set_column(j, &((fj - f0) / delta));
     }
-    let w = Mat12::identity() - jac * (ROS2_GAMMA * h);
+    let w = StateMatrix::identity() - jac * (ROS2_GAMMA * h);
     let lu = w.lu();
     if !lu.is_invertible() {
         return Err(DlccError::Diverged {
@@ -604,11 +605,11 @@ fn rosenbrock_matrix(
 /// `y_next = y + h (3/2 k1 + 1/2 k2)`, `W = I - gamma h J`.
 fn ros2(
     lp: &mut Loop<'_>,
-    w: &nalgebra::LU<f64, nalgebra::U12, nalgebra::U12>,
+    w: &nalgebra::LU<f64, Const<STATES>, Const<STATES>>,
     t: f64,
-    y: &Vec12,
+    y: &StateVector,
     h: f64,
-) -> Result<Vec12> {
+) -> Result<StateVector> {
     let f1 = lp.closed_rate(t, y)?;
     let k1 = w.solve(&f1).ok_or(DlccError::Diverged {
         t,

@@ -31,7 +31,7 @@
 use nalgebra::Matrix3x1;
 
 use crate::controller::{Joints, DOF};
-use crate::nominal::{Mat6, NominalStep};
+use crate::nominal::{JointMatrix, NominalStep};
 use crate::settings::UncertaintyBounds;
 
 /// `K_corr` and the bound on `|w|` for one step.
@@ -51,7 +51,7 @@ pub struct CorrectionGain {
 #[allow(non_snake_case)]
 pub fn correction_gain(
     n: &NominalStep,
-    K22: &Mat6,
+    K22: &JointMatrix,
     body_magnitudes: &Joints,
     friction_abs: &Joints,
     bounds: &UncertaintyBounds,

@@ -15,7 +15,7 @@ use sdre::{
 };
 
 use crate::error::ControlError;
-use crate::nominal::Mat12;
+use crate::nominal::StateMatrix;
 use crate::settings::{GainSource, Horizon, PsaForm};
 
 /// The paper's precomputed PSA with its scheduling variable.
@@ -375,12 +375,12 @@ fn arm_indices(a: usize) -> [usize; 6] {
     [b, b + 1, b + 2, 6 + b, 6 + b + 1, 6 + b + 2]
 }
 
-fn gather(m: &Mat12, idx: &[usize; 6]) -> SMatrix<f64, 6, 6> {
+fn gather(m: &StateMatrix, idx: &[usize; 6]) -> SMatrix<f64, 6, 6> {
     SMatrix::<f64, 6, 6>::from_fn(|i, j| m[(idx[i], idx[j])])
 }
 
 /// True if `m` has no entry coupling the two arms (on the index sets).
-fn arm_block_diagonal(m: &Mat12) -> bool {
+fn arm_block_diagonal(m: &StateMatrix) -> bool {
     let (r, l) = (arm_indices(0), arm_indices(1));
     r.iter()
         .all(|&i| l.iter().all(|&j| m[(i, j)] == 0.0 && m[(j, i)] == 0.0))
@@ -401,9 +401,9 @@ enum Layout {
 pub struct Gains {
     layout: Layout,
     /// `K` of the latest step (12 x 12, zero cross-arm blocks when split).
-    pub K: Mat12,
+    pub K: StateMatrix,
     /// `K_dot` of the latest step.
-    pub K_dot: Mat12,
+    pub K_dot: StateMatrix,
 }
 
 impl Gains {
@@ -414,7 +414,7 @@ impl Gains {
     pub fn new(
         source: GainSource,
         horizon: Horizon,
-        Q: &Mat12,
+        Q: &StateMatrix,
         R: &SMatrix<f64, 6, 6>,
     ) -> Result<Gains, ControlError> {
         let r_split = (0..3).all(|i| (3..6).all(|j| R[(i, j)] == 0.0 && R[(j, i)] == 0.0));
@@ -430,8 +430,8 @@ impl Gains {
         };
         Ok(Gains {
             layout,
-            K: Mat12::zeros(),
-            K_dot: Mat12::zeros(),
+            K: StateMatrix::zeros(),
+            K_dot: StateMatrix::zeros(),
         })
     }
 
@@ -444,10 +444,10 @@ impl Gains {
     #[allow(non_snake_case)]
     pub fn prepare_series(
         &mut self,
-        A0: &Mat12,
-        S0: &Mat12,
-        A1: &Mat12,
-        S1: &Mat12,
+        A0: &StateMatrix,
+        S0: &StateMatrix,
+        A1: &StateMatrix,
+        S1: &StateMatrix,
     ) -> Result<(), ControlError> {
         match &mut self.layout {
             Layout::Full(g) => g.prepare_series(A0, S0, A1, S1),
@@ -484,7 +484,7 @@ impl Gains {
 
     /// Computes `K`, `K_dot` at time `t` for `(A, S)`.
     #[allow(non_snake_case)]
-    pub fn update(&mut self, t: f64, A: &Mat12, S: &Mat12) -> Result<(), ControlError> {
+    pub fn update(&mut self, t: f64, A: &StateMatrix, S: &StateMatrix) -> Result<(), ControlError> {
         match &mut self.layout {
             Layout::Full(g) => {
                 g.update(t, A, S)?;

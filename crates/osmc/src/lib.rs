@@ -18,7 +18,7 @@
 //! paper's Table IV and are validated with errors naming the setting.
 #![allow(non_snake_case)]
 
-mod common;
+mod control_step;
 pub mod controller;
 pub mod correction_gain;
 pub mod error;

@@ -8,31 +8,32 @@ use scout_dyn::{Balance, Data, LoadDistribution, Payload, Robot, Share, Terms};
 use crate::controller::{Joints, Reference, State, ARMS, DOF, STATES};
 use crate::error::ControlError;
 
-/// 12 x 12.
-pub type Mat12 = SMatrix<f64, STATES, STATES>;
-/// 12 x 6.
-pub type Mat12x6 = SMatrix<f64, STATES, DOF>;
-/// 6 x 6.
-pub type Mat6 = SMatrix<f64, DOF, DOF>;
+/// A matrix on the state `x = [q; q_dot]` (`STATES x STATES`): `A(x)`,
+/// `S`, the weight `Q` and the Riccati gain `K`.
+pub type StateMatrix = SMatrix<f64, STATES, STATES>;
+/// The input matrix `B(x)` (`STATES x DOF`): joint torques to the state rate.
+pub type InputMatrix = SMatrix<f64, STATES, DOF>;
+/// A matrix on the joints (`DOF x DOF`): `M(q)`, `C`, the weight `R`.
+pub type JointMatrix = SMatrix<f64, DOF, DOF>;
 
 /// The nominal model terms of one control step.
 #[allow(non_snake_case)]
 #[derive(Debug, Clone)]
 pub struct NominalStep {
     /// Mass matrix `M(q)` and its inverse.
-    pub M: Mat6,
+    pub M: JointMatrix,
     /// `M^-1`.
-    pub M_inv: Mat6,
+    pub M_inv: JointMatrix,
     /// `C(q, q_dot)` (Christoffel-consistent) plus the viscous friction `B_v`.
-    pub C_v: Mat6,
+    pub C_v: JointMatrix,
     /// `M_dot = C + C^T`.
-    pub M_dot: Mat6,
+    pub M_dot: JointMatrix,
     /// `A(x) = [[0, I], [0, -M^-1 (C + B_v)]]` (eqs 48-50).
-    pub A: Mat12,
+    pub A: StateMatrix,
     /// `B(x) = [[0], [M^-1]]`.
-    pub B: Mat12x6,
+    pub B: InputMatrix,
     /// `S = B R^-1 B^T`.
-    pub S: Mat12,
+    pub S: StateMatrix,
     /// `u_add = G + b_nl(q_dot) - J^T f_e` (eq 51 with `f_e,i` the force the
     /// payload exerts on arm i; the paper writes the sign for the force the
     /// arm exerts on the payload).
@@ -57,7 +58,7 @@ pub struct NominalModel {
     terms: Terms<DOF, ARMS>,
     load: LoadDistribution,
     payload: Payload,
-    R_inv: Mat6,
+    R_inv: JointMatrix,
     u_scratch: [f64; DOF],
     /// The latest terms.
     pub step: NominalStep,
@@ -68,7 +69,7 @@ impl NominalModel {
     #[allow(non_snake_case)]
     pub fn new(
         robot: Robot,
-        R: &Mat6,
+        R: &JointMatrix,
         load_weights: &[Matrix3<f64>; ARMS],
         payload_mass: f64,
     ) -> Result<NominalModel, ControlError> {
@@ -102,13 +103,13 @@ impl NominalModel {
             R_inv: (R_inv + R_inv.transpose()) * 0.5,
             u_scratch: [0.0; DOF],
             step: NominalStep {
-                M: Mat6::identity(),
-                M_inv: Mat6::identity(),
-                C_v: Mat6::zeros(),
-                M_dot: Mat6::zeros(),
-                A: Mat12::zeros(),
-                B: Mat12x6::zeros(),
-                S: Mat12::zeros(),
+                M: JointMatrix::identity(),
+                M_inv: JointMatrix::identity(),
+                C_v: JointMatrix::zeros(),
+                M_dot: JointMatrix::zeros(),
+                A: StateMatrix::zeros(),
+                B: InputMatrix::zeros(),
+                S: StateMatrix::zeros(),
                 u_add: Joints::zeros(),
                 G: Joints::zeros(),
                 friction: Joints::zeros(),
@@ -129,7 +130,7 @@ impl NominalModel {
 
     /// `R^-1`.
     #[allow(non_snake_case)]
-    pub fn R_inv(&self) -> &Mat6 {
+    pub fn R_inv(&self) -> &JointMatrix {
         &self.R_inv
     }
 
@@ -160,15 +161,15 @@ impl NominalModel {
             st.C_v[(k, k)] += robot.friction[k].viscous;
         }
         st.M_dot = t.C + t.C.transpose();
-        st.A = Mat12::zeros();
-        st.B = Mat12x6::zeros();
+        st.A = StateMatrix::zeros();
+        st.B = InputMatrix::zeros();
         for i in 0..DOF {
             st.A[(i, DOF + i)] = 1.0;
         }
         let w = -(st.M_inv * st.C_v);
         st.A.fixed_view_mut::<DOF, DOF>(DOF, DOF).copy_from(&w);
         st.B.fixed_view_mut::<DOF, DOF>(DOF, 0).copy_from(&st.M_inv);
-        st.S = Mat12::zeros();
+        st.S = StateMatrix::zeros();
         let s22 = st.M_inv * self.R_inv * st.M_inv;
         st.S.fixed_view_mut::<DOF, DOF>(DOF, DOF)
             .copy_from(&((s22 + s22.transpose()) * 0.5));
@@ -225,11 +226,11 @@ impl NominalModel {
 /// of split Riccati problems), else by a 6 x 6 Cholesky factorisation.
 /// `None` when it is not positive definite.
 #[allow(non_snake_case)]
-pub(crate) fn invert_spd_by_arm(M: &Mat6) -> Option<Mat6> {
+pub(crate) fn invert_spd_by_arm(M: &JointMatrix) -> Option<JointMatrix> {
     let uncoupled = (0..3).all(|i| (3..6).all(|j| M[(i, j)] == 0.0 && M[(j, i)] == 0.0));
     if uncoupled {
         // spd3_inverse returns symmetric blocks.
-        let mut inv = Mat6::zeros();
+        let mut inv = JointMatrix::zeros();
         for a in 0..ARMS {
             let block: Matrix3<f64> = M.fixed_view::<3, 3>(3 * a, 3 * a).into_owned();
             let block_inv = scout_dyn::spd3_inverse(&block)?;

@@ -2,12 +2,12 @@
 
 use scout_dyn::Robot;
 
-use crate::common::{finish, prepare, reference_rate, state_error};
+use crate::control_step::{finish, prepare, reference_rate, state_error};
 use crate::controller::{Controller, Joints, Reference, State, StepOutput, DOF};
 use crate::correction_gain::{correction_gain, CorrectionGain};
 use crate::error::ControlError;
 use crate::gain::{prepare_psa, Gains};
-use crate::nominal::{invert_spd_by_arm, Mat12, Mat6, NominalModel, NominalStep};
+use crate::nominal::{invert_spd_by_arm, JointMatrix, NominalModel, NominalStep, StateMatrix};
 use crate::settings::{Settings, Switching, UncertaintyBounds};
 
 /// Internal quantities of the latest OSMC step (for tests, logs, analysis).
@@ -82,7 +82,7 @@ impl Osmc {
     /// The Riccati gain `K` of the latest step and its time derivative
     /// `K_dot` (zero unless the exact finite-horizon gain is used).
     #[allow(non_snake_case)]
-    pub fn gain(&self) -> (&Mat12, &Mat12) {
+    pub fn gain(&self) -> (&StateMatrix, &StateMatrix) {
         (&self.gains.K, &self.gains.K_dot)
     }
 
@@ -171,7 +171,7 @@ impl Osmc {
         // A x = [q_dot; A_22 q_dot] (eqs 48-50).
         let K_vel = K.fixed_rows::<DOF>(DOF);
         let kx_vel: Joints = K_vel * x_tilde;
-        let K22: Mat6 = K.fixed_view::<DOF, DOF>(DOF, DOF).into_owned();
+        let K22: JointMatrix = K.fixed_view::<DOF, DOF>(DOF, DOF).into_owned();
         let K22_inv = invert_spd_by_arm(&K22).ok_or(ControlError::SingularSurface { t })?;
         let s = n.M_inv * kx_vel;
         // Equivalent control, eq (14).

@@ -2,7 +2,7 @@
 
 use scout_dyn::Robot;
 
-use crate::common::{finish, prepare, state_error};
+use crate::control_step::{finish, prepare, state_error};
 use crate::controller::{Controller, Joints, Reference, State, StepOutput, DOF};
 use crate::error::ControlError;
 use crate::gain::{prepare_psa, Gains};
@@ -44,7 +44,7 @@ impl Sdre {
 
     /// The gain of the latest step.
     #[allow(non_snake_case)]
-    pub fn K(&self) -> &crate::nominal::Mat12 {
+    pub fn K(&self) -> &crate::nominal::StateMatrix {
         &self.gains.K
     }
 

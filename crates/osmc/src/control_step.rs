@@ -1,4 +1,6 @@
-//! Pieces both controllers share: input checks, the state error, clipping.
+//! The start and the end of a control step, shared by both controllers:
+//! input checks, the state error (eq 3), the nominal model and the Riccati
+//! gain, and the torque clipped to the motor envelope (eq 52).
 
 use scout_dyn::Robot;
 
