@@ -355,7 +355,7 @@ impl PayloadConfig {
 /// Which controllers to run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
-pub enum Which {
+pub enum ControllerChoice {
     /// OSMC only.
     Osmc,
     /// The SDRE baseline only.
@@ -408,7 +408,7 @@ pub enum SwitchingChoice {
 #[serde(deny_unknown_fields, default)]
 pub struct ControllerConfig {
     /// "osmc", "sdre" or "both". Default "both".
-    pub which: Which,
+    pub which: ControllerChoice,
     /// Diagonal of R, 6 values (Table IV: 0.01 I6).
     pub r: Vec<f64>,
     /// Diagonal of Q, 12 values (Table IV: 100 I12).
@@ -451,7 +451,7 @@ pub struct ControllerConfig {
 impl Default for ControllerConfig {
     fn default() -> Self {
         Self {
-            which: Which::Both,
+            which: ControllerChoice::Both,
             r: vec![0.01; 6],
             q: vec![100.0; 12],
             qbar_right: vec![1.0; 3],
@@ -1398,7 +1398,7 @@ mod tests {
         c.robot.urdf = Some("robots/a \"quoted\" name.urdf".into());
         c.path.kind = PathKind::Waypoints;
         c.path.z.time_split = TimeSplit::EqualTime;
-        c.controller.which = Which::Osmc;
+        c.controller.which = ControllerChoice::Osmc;
         c.controller.r = vec![0.02, 0.01, 0.01, 0.02, 0.01, 0.01];
         c.simulation.plant_step = 5e-5;
         c.dlcc.torque_criterion = TorqueCriterion::Envelope;

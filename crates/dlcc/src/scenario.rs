@@ -11,7 +11,8 @@ use rayon::prelude::*;
 use scout_dyn::{LoadDistribution, Robot};
 
 use crate::config::{
-    Config, ControlTiming, GainChoice, HorizonChoice, SwitchingChoice, TorqueCriterion, Which,
+    Config, ControlTiming, ControllerChoice, GainChoice, HorizonChoice, SwitchingChoice,
+    TorqueCriterion,
 };
 use crate::error::Result;
 use crate::path::JointReference;
@@ -169,9 +170,9 @@ impl Scenario {
     /// The controllers the configuration asks for.
     pub fn controllers(&self) -> Vec<ControllerKind> {
         match self.config.controller.which {
-            Which::Osmc => vec![ControllerKind::Osmc],
-            Which::Sdre => vec![ControllerKind::Sdre],
-            Which::Both => vec![ControllerKind::Osmc, ControllerKind::Sdre],
+            ControllerChoice::Osmc => vec![ControllerKind::Osmc],
+            ControllerChoice::Sdre => vec![ControllerKind::Sdre],
+            ControllerChoice::Both => vec![ControllerKind::Osmc, ControllerKind::Sdre],
         }
     }
 
