@@ -687,8 +687,9 @@ impl ReferenceTable {
         &self.refs[self.index(t)]
     }
 
-    /// The reference of sample `k` (the last one past the end).
-    pub fn get(&self, k: usize) -> &Reference {
+    /// The reference of sample `k`, clamped to the table: the last sample
+    /// for any `k` past the end.
+    pub fn get_clamped(&self, k: usize) -> &Reference {
         &self.refs[k.min(self.refs.len().saturating_sub(1))]
     }
 
@@ -914,8 +915,8 @@ mod tests {
         assert_eq!(table.len(), 651);
         for k in [0, 1, 175, 424, 600] {
             let t = k as f64 * 0.01;
-            assert_eq!(table.get(k), &r.at(t).expect("direct"));
-            assert_eq!(table.at(t + 0.004), table.get(k));
+            assert_eq!(table.get_clamped(k), &r.at(t).expect("direct"));
+            assert_eq!(table.at(t + 0.004), table.get_clamped(k));
             assert_eq!(
                 table.end_effector_targets(t)[1],
                 r.end_effector_targets(t)[1].p
