@@ -236,7 +236,7 @@ def frame_jacobian(model, data, order, q, fid):
     return order.cols(pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED))
 
 
-def frame_jdot_qd(model, data, order, q, qd, fid):
+def frame_jacobian_dot_qd(model, data, order, q, qd, fid):
     pin.forwardKinematics(model, data, order.q_pin(q), order.v_pin(qd), np.zeros(model.nv))
     pin.updateFramePlacements(model, data)
     acc = pin.getFrameClassicalAcceleration(model, data, fid, pin.LOCAL_WORLD_ALIGNED)
@@ -280,7 +280,7 @@ def sample(model, data, order, ee_ids, seed, limits):
     for name, fid in ee_ids:
         pos, rot = frame_pose(model, data, order, q, fid)
         J = frame_jacobian(model, data, order, q, fid)
-        jdqd = frame_jdot_qd(model, data, order, q, qd, fid)
+        jdqd = frame_jacobian_dot_qd(model, data, order, q, qd, fid)
 
         # J against finite differences of the pose, column by column.
         for k in range(n):

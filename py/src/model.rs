@@ -294,7 +294,7 @@ impl Robot {
     }
 
     /// `J_dot q_dot` (6, linear first).
-    fn jdot_qd<'py>(
+    fn jacobian_dot_qd<'py>(
         &self,
         py: Python<'py>,
         q: ArrayIn<'py>,
@@ -303,10 +303,7 @@ impl Robot {
     ) -> PyResult<Py1<'py>> {
         let (q, qd) = (self.q("q", &q)?, self.q("qd", &qd)?);
         let ee = self.ee(&ee)?;
-        let v = self
-            .robot
-            .jacobian_dot_times_qd(&q, &qd, ee)
-            .map_err(model_err)?;
+        let v = self.robot.jacobian_dot_qd(&q, &qd, ee).map_err(model_err)?;
         Ok(vec1(py, v.as_slice()))
     }
 

@@ -76,13 +76,13 @@ def test_kinematics_and_jacobians(models):
             np.testing.assert_allclose(robot.position_jacobian(q, ee), J[:3], rtol=0, atol=TOL)
 
 
-def test_jdot_qd_against_finite_differences(models):
+def test_jacobian_dot_qd_against_finite_differences(models):
     robot = models[0]
     for q, qd, _ in states(robot, count=3, seed=5):
         h = 1e-6
         Jp = robot.jacobian(q + h * qd, 0)
         Jm = robot.jacobian(q - h * qd, 0)
-        np.testing.assert_allclose(robot.jdot_qd(q, qd, 0), (Jp - Jm) / (2 * h) @ qd, atol=1e-7)
+        np.testing.assert_allclose(robot.jacobian_dot_qd(q, qd, 0), (Jp - Jm) / (2 * h) @ qd, atol=1e-7)
 
 
 def test_sdc_matches_dynamics(models):

@@ -20,7 +20,7 @@
 //! path first (reachability, joint limits, singularities, IK branch changes),
 //! so a path that cannot be followed is an error before any simulation runs.
 
-use nalgebra::{Matrix3, SMatrix, Vector3};
+use nalgebra::{Matrix3, SMatrix, Vector3, Vector6};
 use osmc::{Joints, Reference, ARMS, DOF};
 use scout_dyn::{Data, Elbow, ModelError, Robot};
 
@@ -555,9 +555,10 @@ impl JointReference {
         // J_dot q_dot needs the velocities.
         self.robot.update(data, q.as_slice(), qd.as_slice())?;
         let mut qdd = Joints::zeros();
+        let mut jdqd = Vector6::zeros();
         for arm in 0..ARMS {
             let first = self.robot.chains[arm].first;
-            let jdqd = self.robot.jacobian_dot_qd(data, arm)?;
+            self.robot.jacobian_dot_qd_into(data, arm, &mut jdqd)?;
             let rhs = targets[arm].a - jdqd.fixed_rows::<3>(0);
             let qdd_arm =
                 solve3(&jp[arm], &rhs).ok_or_else(|| self.singular(t, arm, sigma[arm]))?;

@@ -68,7 +68,7 @@ impl Robot {
     }
 
     /// `J_dot(q, q_dot) q_dot` of end effector `ee` (linear, then angular).
-    pub fn jacobian_dot_times_qd(
+    pub fn jacobian_dot_qd(
         &self,
         q: &[f64],
         qd: &[f64],
@@ -76,7 +76,9 @@ impl Robot {
     ) -> Result<Vector6<f64>, ModelError> {
         let mut data = self.data();
         self.update(&mut data, q, qd)?;
-        self.jacobian_dot_qd(&data, ee)
+        let mut out = Vector6::zeros();
+        self.jacobian_dot_qd_into(&data, ee, &mut out)?;
+        Ok(out)
     }
 
     /// SDC matrices `(A, B)` of eqs (48)-(50) at `x = [q; q_dot]`.

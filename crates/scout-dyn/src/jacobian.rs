@@ -51,9 +51,15 @@ impl Robot {
         Ok(())
     }
 
-    /// `J_dot q_dot` of end effector `ee`: the classical acceleration of the
-    /// end-effector point (linear, then angular) when `q_ddot = 0`.
-    pub fn jacobian_dot_qd(&self, data: &Data, ee: usize) -> Result<Vector6<f64>, ModelError> {
+    /// `J_dot q_dot` of end effector `ee` into `out`: the classical
+    /// acceleration of the end-effector point (linear, then angular) when
+    /// `q_ddot = 0`, at the state of the last [`Robot::update`].
+    pub fn jacobian_dot_qd_into(
+        &self,
+        data: &Data,
+        ee: usize,
+        out: &mut Vector6<f64>,
+    ) -> Result<(), ModelError> {
         let p = self.ee_pose(data, ee)?.translation;
         let chain = self.chain(ee)?;
         let mut a = Vector6::zeros();
@@ -65,8 +71,9 @@ impl Robot {
         let p_dot = linear(v) + w.cross(&p);
         let alpha = angular(&a);
         let p_ddot = linear(&a) + alpha.cross(&p) + w.cross(&p_dot);
-        Ok(Vector6::new(
+        *out = Vector6::new(
             p_ddot[0], p_ddot[1], p_ddot[2], alpha[0], alpha[1], alpha[2],
-        ))
+        );
+        Ok(())
     }
 }

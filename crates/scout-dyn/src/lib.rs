@@ -12,7 +12,7 @@
 //!
 //! | quantity | where | method |
 //! |---|---|---|
-//! | end-effector pose, geometric Jacobian, `J_dot q_dot` | [`Robot::ee_pose`], [`Robot::jacobian_into`], [`Robot::jacobian_dot_qd`] | world-frame joint motion axes |
+//! | end-effector pose, geometric Jacobian, `J_dot q_dot` | [`Robot::ee_pose`], [`Robot::jacobian_into`], [`Robot::jacobian_dot_qd_into`] | world-frame joint motion axes |
 //! | mass matrix `M` (eq 56) | [`Robot::mass_matrix_into`] | composite-rigid-body algorithm |
 //! | Coriolis matrix `C` with `M_dot - 2C` skew | [`Robot::coriolis_matrix_into`] | Christoffel-consistent, Echeandia & Wensing (2021) |
 //! | gravity `G` | [`Robot::gravity_into`] | composite inertias |

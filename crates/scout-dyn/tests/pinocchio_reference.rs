@@ -2,7 +2,7 @@
 //! from `scripts/make_reference.py` (Pinocchio 4.1) on the same URDFs, stored in
 //! `tests/data/pinocchio_reference.json`. Tolerance 1e-12 absolute.
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DVector, Vector6};
 use scout_dyn::Robot;
 use serde_json::Value;
 
@@ -162,7 +162,10 @@ fn every_model_and_sample_matches_pinocchio() {
                     &j_ref.rows(0, 3).into_owned(),
                 );
 
-                let jdot = robot.jacobian_dot_qd(&data, e).expect("Jdot qd");
+                let mut jdot = Vector6::zeros();
+                robot
+                    .jacobian_dot_qd_into(&data, e, &mut jdot)
+                    .expect("Jdot qd");
                 assert_close(
                     "Jdot qd",
                     name,

@@ -159,7 +159,7 @@ class Robot:
         """Geometric Jacobian (6, n), linear rows first, world axes."""
     def position_jacobian(self, q: ArrayLike, ee: EndEffector) -> F64:
         """(3, n), the linear rows of :meth:`jacobian`."""
-    def jdot_qd(self, q: ArrayLike, qd: ArrayLike, ee: EndEffector) -> F64:
+    def jacobian_dot_qd(self, q: ArrayLike, qd: ArrayLike, ee: EndEffector) -> F64:
         """``J_dot qd`` (6,), linear first."""
     def friction(self, qd: ArrayLike) -> F64:
         """Friction torque ``b(qd)`` of eq (41) (n,)."""
