@@ -1,7 +1,8 @@
-//! Solver benches on the Scout SDC problem (12 states, 6 inputs), the
-//! issue-3 budget: cold CARE <= 40 us, warm CARE (A changed by 1 %) <= 10 us,
-//! Lyapunov 12x12 <= 6 us, expm 12x12 <= 3 us, finite-horizon gain with
-//! K-dot (warm) <= 20 us, PSA online evaluation <= 1 us.
+//! Solver benches on the Scout SDC problem (12 states, 6 inputs), against
+//! the solvers' share of the real-time budget of one control step: cold
+//! CARE <= 40 us, warm CARE (A changed by 1 %) <= 10 us, Lyapunov 12x12
+//! <= 6 us, expm 12x12 <= 3 us, finite-horizon gain with K-dot (warm)
+//! <= 20 us, PSA online evaluation <= 1 us.
 //!
 //! The fixture is the real nominal SDC pair (eqs. 48-50) of the Scout model
 //! (`osmc::nominal::NominalModel` on `scout_dyn::Robot::scout()`) at the Z

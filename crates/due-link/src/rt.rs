@@ -3,7 +3,7 @@
 //!
 //! On Linux a thread may run under `SCHED_FIFO` when the process has
 //! `CAP_SYS_NICE` (root has it); it then preempts every ordinary thread, so
-//! a busy machine (a build on the other core) no longer delays its wake-ups
+//! a busy machine (a build on the other core) does not delay its wake-ups
 //! by milliseconds. Without the privilege the request fails and the loop
 //! runs at normal priority; callers report which. The `thread-priority`
 //! crate does the system calls, so this crate stays free of `unsafe`.

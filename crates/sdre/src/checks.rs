@@ -15,8 +15,8 @@
 //! is the scaling SLICOT and Higham use for a backward-error-like measure:
 //! a backward-stable method produces `rho` of the order of the unit roundoff
 //! times a small constant, whatever the scaling of the problem. Dividing by
-//! `||Q||` alone (the first suggestion) would call the Scout solution
-//! inaccurate only because `K S K` and `A'K` are five orders larger than `Q`.
+//! `||Q||` alone would call the Scout solution inaccurate only because
+//! `K S K` and `A'K` are five orders larger than `Q`.
 //!
 //! # Hurwitz certificate
 //! With `E = A'K + KA - KSK + Q` (the residual matrix) and `A_cl = A - S K`,

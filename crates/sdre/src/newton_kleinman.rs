@@ -162,8 +162,8 @@ where
         // Defect-correction form of the Newton step: A_cl' N + N A_cl = -R(K),
         // K_new = K + N. Equivalent to Kleinman's A_cl' K_new + K_new A_cl =
         // -(Q + K S K), but the Lyapunov solve's rounding (eps ||A_cl|| ||N||)
-        // now scales with the small correction N instead of K: on the stiff
-        // Scout problem this lowers the Newton floor from ~1e-10 to ~1e-13.
+        // scales with the small correction N, not with K: on the stiff Scout
+        // problem the Newton floor is ~1e-13 (~1e-10 in Kleinman's form).
         for (c, r) in w.c.as_mut_slice().iter_mut().zip(w.res.as_slice()) {
             *c = -r;
         }

@@ -515,9 +515,9 @@ mod tests {
         }
     }
 
-    /// A balanced Scout closed-loop matrix on which an earlier version failed
-    /// to converge (six-fold slow eigenvalue -1.005: every joint's slow pole
-    /// is near -sqrt(q_p / q_v) whatever its inertia).
+    /// A balanced Scout closed-loop matrix on which the QR stalls without
+    /// the normwise deflation test (six-fold slow eigenvalue -1.005: every
+    /// joint's slow pole is near -sqrt(q_p / q_v) whatever its inertia).
     const SCOUT_CLUSTER: [f64; 144] = [
         0.0,
         0.0,

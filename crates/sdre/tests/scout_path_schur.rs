@@ -1,8 +1,10 @@
-//! Regression: a closed-loop matrix of one arm on the Z path (1 kHz OSMC run,
-//! Table IV weights, t = 3.156 s, after balancing) on which the real Schur
-//! iteration did not converge (`SchurFailed`): a triple eigenvalue -1 (the
-//! slow poles `sqrt(q_p / q_v)` of the three joints, split by rounding into
-//! -1 and -1 +- 3e-10 i) beside -8.2e4, -2.6e4 and -2.0e4.
+//! A hard case for the real Schur iteration: a closed-loop matrix of one arm
+//! on the Z path (1 kHz OSMC run, Table IV weights, t = 3.156 s, after
+//! balancing) with a triple eigenvalue -1 (the slow poles `sqrt(q_p / q_v)`
+//! of the three joints, split by rounding into -1 and -1 +- 3e-10 i) beside
+//! -8.2e4, -2.6e4 and -2.0e4, where shifts formed in the expanded form
+//! cancel and the iteration converges slowly or not at all (`SchurFailed`;
+//! see docs/solvers.md).
 #![allow(non_snake_case)]
 
 use nalgebra::{SMatrix, U6};
