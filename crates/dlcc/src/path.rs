@@ -20,7 +20,7 @@
 //! path first (reachability, joint limits, singularities, IK branch changes),
 //! so a path that cannot be followed is an error before any simulation runs.
 
-use nalgebra::{Matrix3, SMatrix, Vector3};
+use nalgebra::{Matrix3, SMatrix, Vector3, Vector6};
 use osmc::{Joints, Reference, ARMS, DOF};
 use scout_dyn::{Data, Elbow, ModelError, Robot};
 
@@ -555,9 +555,10 @@ impl JointReference {
         // J_dot q_dot needs the velocities.
         self.robot.update(data, q.as_slice(), qd.as_slice())?;
         let mut qdd = Joints::zeros();
+        let mut jdqd = Vector6::zeros();
         for arm in 0..ARMS {
             let first = self.robot.chains[arm].first;
-            let jdqd = self.robot.jacobian_dot_qd(data, arm)?;
+            self.robot.jacobian_dot_qd_into(data, arm, &mut jdqd)?;
             let rhs = targets[arm].a - jdqd.fixed_rows::<3>(0);
             let qdd_arm =
                 solve3(&jp[arm], &rhs).ok_or_else(|| self.singular(t, arm, sigma[arm]))?;
@@ -687,8 +688,9 @@ impl ReferenceTable {
         &self.refs[self.index(t)]
     }
 
-    /// The reference of sample `k` (the last one past the end).
-    pub fn get(&self, k: usize) -> &Reference {
+    /// The reference of sample `k`, clamped to the table: the last sample
+    /// for any `k` past the end.
+    pub fn get_clamped(&self, k: usize) -> &Reference {
         &self.refs[k.min(self.refs.len().saturating_sub(1))]
     }
 
@@ -914,8 +916,8 @@ mod tests {
         assert_eq!(table.len(), 651);
         for k in [0, 1, 175, 424, 600] {
             let t = k as f64 * 0.01;
-            assert_eq!(table.get(k), &r.at(t).expect("direct"));
-            assert_eq!(table.at(t + 0.004), table.get(k));
+            assert_eq!(table.get_clamped(k), &r.at(t).expect("direct"));
+            assert_eq!(table.at(t + 0.004), table.get_clamped(k));
             assert_eq!(
                 table.end_effector_targets(t)[1],
                 r.end_effector_targets(t)[1].p

@@ -31,17 +31,21 @@
 
 #![allow(non_snake_case)]
 
+use crate::blas1::symmetrize;
+use crate::care::{CareReport, CareSolver, Start};
 use crate::checks::StabilityCertificate;
 use crate::checks::{check_finite, check_shape, check_symmetric};
 use crate::decoupling::Blocks;
-use crate::dense::{gemm, invert, symmetrize, Op};
 use crate::dims::{Mat, StateAlloc, StateDim};
 use crate::error::{Result, SdreError};
 use crate::expm::Expm;
+use crate::gemm::{gemm, Accum, Op};
+use crate::lu::invert;
 use crate::lyapunov::LyapunovSolver;
 use crate::problem::RiccatiProblem;
+use crate::settings::Settings;
 use crate::smith::smith_lyapunov;
-use crate::workspace::{combine, finish_split, CareReport, CareSolver, Settings, Start};
+use crate::verify::{combine, finish_split};
 use nalgebra::{DMatrix, DefaultAllocator, Dyn, OVector, U1};
 
 /// Finite-horizon gain at one `(x, t)`: eqs. (5), (8)-(12).
@@ -86,19 +90,21 @@ where
     /// Finite-horizon workspaces of the independent subsystems
     /// (`decoupling.rs`): with `A`, `S`, `Q` and `F` block diagonal after a
     /// permutation, eqs. (8)-(12) hold block by block.
-    split: Option<Blocks<Sub>>,
+    split: Option<Blocks<Subsystem>>,
     decouple: bool,
 }
 
+/// The finite-horizon workspace of one independent subsystem, with its
+/// problem, final weight and guess buffers.
 #[derive(Clone, Debug)]
-struct Sub {
+struct Subsystem {
     fh: FiniteHorizon<Dyn>,
     p: RiccatiProblem<Dyn>,
     f: DMatrix<f64>,
     guess: DMatrix<f64>,
 }
 
-impl Sub {
+impl Subsystem {
     /// The workspace of a `k`-state subsystem, which does not split again
     /// (its A, S, Q, F form one component).
     fn new(k: usize, settings: Settings) -> Result<Self> {
@@ -107,7 +113,7 @@ impl Sub {
         fh.split = None;
         fh.care.no_decoupling();
         let z = DMatrix::zeros(k, k);
-        Ok(Sub {
+        Ok(Subsystem {
             fh,
             p: RiccatiProblem::from_s(&z, &z, &z)?,
             f: z.clone(),
@@ -207,8 +213,8 @@ where
             let split = self.split.get_or_insert_with(|| Blocks::new(n));
             let several = split.split(
                 &[p.A.as_slice(), p.S.as_slice(), p.Q.as_slice(), F.as_slice()],
-                |sub: &Sub| sub.f.nrows(),
-                |k| Sub::new(k, settings),
+                |sub: &Subsystem| sub.f.nrows(),
+                |k| Subsystem::new(k, settings),
             )?;
             if several {
                 return self.run_split(p, F, tau, guess);
@@ -296,16 +302,7 @@ where
         let K_ss = &self.care.K;
         // A_cl = A - S K_ss (eq. 8)
         self.acl.copy_from(&p.A);
-        gemm(
-            self.acl.as_mut_slice(),
-            1.0,
-            -1.0,
-            p.S.as_slice(),
-            Op::N,
-            K_ss.as_slice(),
-            Op::N,
-            n,
-        );
+        gemm(&mut self.acl, Accum::Add, &p.S, Op::N, K_ss, Op::N, -1.0);
         // E: A_cl E + E A_cl' = S (eq. 11)
         match self.lyap.refactor(&self.acl) {
             Ok(()) => {
@@ -336,24 +333,22 @@ where
         }
         // W = Y E Y' - E
         gemm(
-            self.t1.as_mut_slice(),
-            0.0,
+            &mut self.t1,
+            Accum::Replace,
+            &self.y,
+            Op::N,
+            &self.e,
+            Op::N,
             1.0,
-            self.y.as_slice(),
-            Op::N,
-            self.e.as_slice(),
-            Op::N,
-            n,
         );
         gemm(
-            self.w.as_mut_slice(),
-            0.0,
-            1.0,
-            self.t1.as_slice(),
+            &mut self.w,
+            Accum::Replace,
+            &self.t1,
             Op::N,
-            self.y.as_slice(),
+            &self.y,
             Op::T,
-            n,
+            1.0,
         );
         self.w -= &self.e;
         symmetrize(&mut self.w);
@@ -362,14 +357,13 @@ where
         self.t2 -= K_ss;
         symmetrize(&mut self.t2);
         gemm(
-            self.t1.as_mut_slice(),
-            0.0,
+            &mut self.t1,
+            Accum::Replace,
+            &self.t2,
+            Op::N,
+            &self.w,
+            Op::N,
             1.0,
-            self.t2.as_slice(),
-            Op::N,
-            self.w.as_slice(),
-            Op::N,
-            n,
         );
         for i in 0..n {
             self.t1[(i, i)] += 1.0;
@@ -386,34 +380,31 @@ where
         }
         // t1 = Delta Y ; e <- inner^-1 (Delta Y) ; t1 <- Y' e = P^-1
         gemm(
-            self.t1.as_mut_slice(),
-            0.0,
+            &mut self.t1,
+            Accum::Replace,
+            &self.t2,
+            Op::N,
+            &self.y,
+            Op::N,
             1.0,
-            self.t2.as_slice(),
-            Op::N,
-            self.y.as_slice(),
-            Op::N,
-            n,
         );
         gemm(
-            self.e.as_mut_slice(),
-            0.0,
+            &mut self.e,
+            Accum::Replace,
+            &self.w,
+            Op::N,
+            &self.t1,
+            Op::N,
             1.0,
-            self.w.as_slice(),
-            Op::N,
-            self.t1.as_slice(),
-            Op::N,
-            n,
         );
         gemm(
-            self.t1.as_mut_slice(),
-            0.0,
-            1.0,
-            self.y.as_slice(),
+            &mut self.t1,
+            Accum::Replace,
+            &self.y,
             Op::T,
-            self.e.as_slice(),
+            &self.e,
             Op::N,
-            n,
+            1.0,
         );
         let K_ss = &self.care.K;
         self.k.copy_from(K_ss);
@@ -421,36 +412,9 @@ where
         symmetrize(&mut self.k);
         let K = &self.k;
         // K_dot = -(A'K + K A - K S K + Q) (eq. 5)
-        gemm(
-            self.t2.as_mut_slice(),
-            0.0,
-            1.0,
-            p.A.as_slice(),
-            Op::T,
-            K.as_slice(),
-            Op::N,
-            n,
-        );
-        gemm(
-            self.e.as_mut_slice(),
-            0.0,
-            1.0,
-            p.S.as_slice(),
-            Op::N,
-            K.as_slice(),
-            Op::N,
-            n,
-        );
-        gemm(
-            self.t1.as_mut_slice(),
-            0.0,
-            1.0,
-            K.as_slice(),
-            Op::N,
-            self.e.as_slice(),
-            Op::N,
-            n,
-        );
+        gemm(&mut self.t2, Accum::Replace, &p.A, Op::T, K, Op::N, 1.0);
+        gemm(&mut self.e, Accum::Replace, &p.S, Op::N, K, Op::N, 1.0);
+        gemm(&mut self.t1, Accum::Replace, K, Op::N, &self.e, Op::N, 1.0);
         for j in 0..n {
             for i in 0..n {
                 self.kdot[(i, j)] =

@@ -23,10 +23,11 @@
 
 #![allow(non_snake_case)]
 
+use crate::blas1::{add_scaled, fro, symmetrize};
 use crate::checks::care_residual_into;
-use crate::dense::{gemm, Op};
 use crate::dims::{Mat, StateAlloc, StateDim};
 use crate::error::{Result, SdreError};
+use crate::gemm::{gemm, Accum, Op};
 use crate::lyapunov::LyapunovSolver;
 use nalgebra::DefaultAllocator;
 
@@ -152,16 +153,7 @@ where
     for it in 1..=max_iter {
         // acl = A - S K
         w.acl.copy_from(A);
-        gemm(
-            w.acl.as_mut_slice(),
-            1.0,
-            -1.0,
-            S.as_slice(),
-            Op::N,
-            K.as_slice(),
-            Op::N,
-            n,
-        );
+        gemm(&mut w.acl, Accum::Add, S, Op::N, K, Op::N, -1.0);
         w.lyap.refactor(&w.acl)?;
         let mre = w.lyap.max_real_part();
         if mre.is_nan() || mre >= 0.0 {
@@ -170,12 +162,12 @@ where
         // Defect-correction form of the Newton step: A_cl' N + N A_cl = -R(K),
         // K_new = K + N. Equivalent to Kleinman's A_cl' K_new + K_new A_cl =
         // -(Q + K S K), but the Lyapunov solve's rounding (eps ||A_cl|| ||N||)
-        // now scales with the small correction N instead of K: on the stiff
-        // Scout problem this lowers the Newton floor from ~1e-10 to ~1e-13.
+        // scales with the small correction N, not with K: on the stiff Scout
+        // problem the Newton floor is ~1e-13 (~1e-10 in Kleinman's form).
         for (c, r) in w.c.as_mut_slice().iter_mut().zip(w.res.as_slice()) {
             *c = -r;
         }
-        crate::dense::symmetrize(&mut w.c);
+        symmetrize(&mut w.c);
         w.lyap.solve_into(&w.c, &mut w.kn)?;
         // Newton direction N (into c).
         w.c.copy_from(&w.kn);
@@ -183,26 +175,8 @@ where
             1.0
         } else {
             // V = N S N (into t2) and the exact line search.
-            gemm(
-                w.t1.as_mut_slice(),
-                0.0,
-                1.0,
-                S.as_slice(),
-                Op::N,
-                w.c.as_slice(),
-                Op::N,
-                n,
-            );
-            gemm(
-                w.t2.as_mut_slice(),
-                0.0,
-                1.0,
-                w.c.as_slice(),
-                Op::N,
-                w.t1.as_slice(),
-                Op::N,
-                n,
-            );
+            gemm(&mut w.t1, Accum::Replace, S, Op::N, &w.c, Op::N, 1.0);
+            gemm(&mut w.t2, Accum::Replace, &w.c, Op::N, &w.t1, Op::N, 1.0);
             let a = w.res.norm_squared();
             let b = w.res.dot(&w.t2);
             let c = w.t2.norm_squared();
@@ -214,17 +188,13 @@ where
         };
         // kn = K + t N
         w.kn.copy_from(&*K);
-        crate::dense::add_scaled(&mut w.kn, t, &w.c);
+        add_scaled(&mut w.kn, t, &w.c);
         let (r, scale) = care_residual_into(A, S, Q, &w.kn, &mut w.res, &mut w.t1, &mut w.t2);
         // Rounding floor of this step: Bartels-Stewart's backward error
         // bound, n eps ||A_cl|| ||N|| (Higham, Accuracy and Stability, ch. 16),
         // in units of the residual scale.
-        let floor = 4.0
-            * n as f64
-            * f64::EPSILON
-            * crate::dense::fro(w.acl.as_slice())
-            * crate::dense::fro(w.c.as_slice())
-            / scale;
+        let floor =
+            4.0 * n as f64 * f64::EPSILON * fro(w.acl.as_slice()) * fro(w.c.as_slice()) / scale;
         if !r.is_finite() {
             return Err(SdreError::NoConvergence {
                 method: "Newton-Kleinman",

@@ -3,8 +3,8 @@
 
 #![allow(non_snake_case)]
 
+use crate::blas1::symmetrize;
 use crate::checks::{check_finite, check_shape, check_symmetric, is_psd};
-use crate::dense::symmetrize;
 use crate::dims::{InputAlloc, Mat, StateAlloc, StateDim};
 use crate::error::{Result, SdreError};
 use nalgebra::{Cholesky, DefaultAllocator, Dim, OMatrix};

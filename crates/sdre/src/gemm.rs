@@ -1,0 +1,387 @@
+//! Matrix products of square `n x n` matrices: the general product
+//! [`gemm`] in every transposition, and the product of two upper
+//! quasi-triangular matrices ([`quasi_triangular_mul`], the squarings of
+//! `expm` on a real Schur form).
+//!
+//! nalgebra's statically sized matrix product is written for tiny matrices and
+//! runs about three times slower than these column-axpy loops at n = 12 (it
+//! switches to `matrixmultiply` only for dynamic sizes, which allocates its
+//! packing buffers on every call). Both products have fixed-size kernels for
+//! the control loop's sizes, chosen in `fixed_size.rs`.
+
+use crate::blas1::dot;
+use crate::dims::{Mat, StateAlloc, StateDim};
+use crate::fixed_size::{self, SizedKernel};
+use nalgebra::DefaultAllocator;
+
+/// Transposition flag of a factor of [`gemm`].
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub(crate) enum Op {
+    /// Use the matrix as is.
+    N,
+    /// Use its transpose.
+    T,
+}
+
+/// What [`gemm`] does with the destination's contents.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub(crate) enum Accum {
+    /// Overwrite it: `dst = alpha op(a) op(b)`.
+    Replace,
+    /// Add to it: `dst += alpha op(a) op(b)`.
+    Add,
+}
+
+/// `dst = alpha op(a) op(b)` ([`Accum::Replace`]) or
+/// `dst += alpha op(a) op(b)` ([`Accum::Add`]), all `n x n`. `dst` cannot
+/// alias `a` or `b` (the borrow checker enforces it).
+#[inline]
+pub(crate) fn gemm<D: StateDim>(
+    dst: &mut Mat<D>,
+    accum: Accum,
+    a: &Mat<D>,
+    ta: Op,
+    b: &Mat<D>,
+    tb: Op,
+    alpha: f64,
+) where
+    DefaultAllocator: StateAlloc<D>,
+{
+    product(Product {
+        n: a.nrows(),
+        c: dst.as_mut_slice(),
+        accum,
+        alpha,
+        a: a.as_slice(),
+        ta,
+        b: b.as_slice(),
+        tb,
+    });
+}
+
+/// `dst = a b` for upper quasi-triangular `a`, `b` with the same 2x2-block
+/// structure (no two consecutive non-zero subdiagonal entries), so the
+/// product has it too: only `a[i, k] b[k, j]` with `i - 1 <= k <= j + 1`
+/// contribute, and the entries below the subdiagonal come out exactly zero.
+#[inline]
+pub(crate) fn quasi_triangular_mul<D: StateDim>(dst: &mut Mat<D>, a: &Mat<D>, b: &Mat<D>)
+where
+    DefaultAllocator: StateAlloc<D>,
+{
+    quasi_triangular_product(QuasiTriangular {
+        n: a.nrows(),
+        c: dst.as_mut_slice(),
+        a: a.as_slice(),
+        b: b.as_slice(),
+    });
+}
+
+/// The operands of one [`gemm`], column-major `n x n` slices.
+struct Product<'a> {
+    n: usize,
+    c: &'a mut [f64],
+    accum: Accum,
+    alpha: f64,
+    a: &'a [f64],
+    ta: Op,
+    b: &'a [f64],
+    tb: Op,
+}
+
+/// One copy of the size dispatch for every caller of [`gemm`].
+fn product(p: Product<'_>) {
+    fixed_size::run(p)
+}
+
+impl SizedKernel for Product<'_> {
+    type Output = ();
+
+    fn order(&self) -> Option<usize> {
+        Some(self.n)
+    }
+
+    /// Each output column is accumulated in a stack array the compiler
+    /// keeps in registers, and a transposed left factor is transposed once
+    /// into a stack buffer, so every case runs the same column-axpy loop
+    /// with constant trip counts (no bounds checks, fully unrolled).
+    #[inline]
+    fn fixed<const N: usize, const NN: usize>(self) {
+        let Product {
+            c,
+            accum,
+            alpha,
+            a,
+            ta,
+            b,
+            tb,
+            ..
+        } = self;
+        let (Ok(c), Ok(a), Ok(b)) = (
+            <&mut [f64; NN]>::try_from(&mut c[..NN]),
+            <&[f64; NN]>::try_from(&a[..NN]),
+            <&[f64; NN]>::try_from(&b[..NN]),
+        ) else {
+            return;
+        };
+        match ta {
+            Op::N => gemm_fixed_n::<N, NN>(c, accum, alpha, a, b, tb),
+            Op::T => {
+                let mut at = [0.0f64; NN];
+                for j in 0..N {
+                    for i in 0..N {
+                        at[i * N + j] = a[j * N + i];
+                    }
+                }
+                gemm_fixed_n::<N, NN>(c, accum, alpha, &at, b, tb)
+            }
+        }
+    }
+
+    /// Column axpys for an untransposed `a` (skipping zero factors), dot
+    /// products of contiguous columns for a transposed one.
+    fn general(self) {
+        let Product {
+            n,
+            c,
+            accum,
+            alpha,
+            a,
+            ta,
+            b,
+            tb,
+        } = self;
+        let nn = n * n;
+        let (c, a, b) = (&mut c[..nn], &a[..nn], &b[..nn]);
+        match ta {
+            Op::N => {
+                for j in 0..n {
+                    let cj = &mut c[j * n..(j + 1) * n];
+                    if accum == Accum::Replace {
+                        cj.iter_mut().for_each(|x| *x = 0.0);
+                    }
+                    for p in 0..n {
+                        let bpj = match tb {
+                            Op::N => b[j * n + p],
+                            Op::T => b[p * n + j],
+                        } * alpha;
+                        if bpj == 0.0 {
+                            continue;
+                        }
+                        let ap = &a[p * n..(p + 1) * n];
+                        for (ci, ai) in cj.iter_mut().zip(ap) {
+                            *ci += ai * bpj;
+                        }
+                    }
+                }
+            }
+            Op::T => {
+                for j in 0..n {
+                    for i in 0..n {
+                        let ai = &a[i * n..(i + 1) * n];
+                        let s = match tb {
+                            Op::N => dot(ai, &b[j * n..(j + 1) * n]),
+                            Op::T => (0..n).map(|p| ai[p] * b[p * n + j]).sum::<f64>(),
+                        };
+                        let cij = &mut c[j * n + i];
+                        *cij = match accum {
+                            Accum::Replace => alpha * s,
+                            Accum::Add => *cij + alpha * s,
+                        };
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// The fixed-size [`gemm`] with `a` untransposed: straight-line column
+/// axpys (no test for zero factors: a branch per term costs more than the
+/// multiply it saves at these sizes).
+#[inline(always)]
+fn gemm_fixed_n<const N: usize, const NN: usize>(
+    c: &mut [f64; NN],
+    accum: Accum,
+    alpha: f64,
+    a: &[f64; NN],
+    b: &[f64; NN],
+    tb: Op,
+) {
+    let bt = |p: usize, j: usize| match tb {
+        Op::N => b[j * N + p],
+        Op::T => b[p * N + j],
+    };
+    // Two output columns at a time: each column of `a` is loaded once per pair.
+    let mut j = 0;
+    while j + 1 < N {
+        let mut acc0 = [0.0f64; N];
+        let mut acc1 = [0.0f64; N];
+        if accum == Accum::Add {
+            acc0.copy_from_slice(&c[j * N..j * N + N]);
+            acc1.copy_from_slice(&c[(j + 1) * N..(j + 1) * N + N]);
+        }
+        for p in 0..N {
+            let (b0, b1) = (bt(p, j) * alpha, bt(p, j + 1) * alpha);
+            let ap = &a[p * N..p * N + N];
+            for i in 0..N {
+                acc0[i] += ap[i] * b0;
+                acc1[i] += ap[i] * b1;
+            }
+        }
+        c[j * N..j * N + N].copy_from_slice(&acc0);
+        c[(j + 1) * N..(j + 1) * N + N].copy_from_slice(&acc1);
+        j += 2;
+    }
+    if j < N {
+        let mut acc = [0.0f64; N];
+        if accum == Accum::Add {
+            acc.copy_from_slice(&c[j * N..j * N + N]);
+        }
+        for p in 0..N {
+            let bpj = bt(p, j) * alpha;
+            let ap = &a[p * N..p * N + N];
+            for i in 0..N {
+                acc[i] += ap[i] * bpj;
+            }
+        }
+        c[j * N..j * N + N].copy_from_slice(&acc);
+    }
+}
+
+/// The operands of one [`quasi_triangular_mul`], column-major `n x n` slices.
+struct QuasiTriangular<'a> {
+    n: usize,
+    c: &'a mut [f64],
+    a: &'a [f64],
+    b: &'a [f64],
+}
+
+/// One copy of the size dispatch for every caller of [`quasi_triangular_mul`].
+fn quasi_triangular_product(p: QuasiTriangular<'_>) {
+    fixed_size::run(p)
+}
+
+impl SizedKernel for QuasiTriangular<'_> {
+    type Output = ();
+
+    fn order(&self) -> Option<usize> {
+        Some(self.n)
+    }
+
+    /// Dense column axpys over the rows of each column of `a` that can be
+    /// non-zero, two output columns at a time; column `j` of the product
+    /// only needs columns `p <= j + 1` of `a` (about three times faster than
+    /// the general form at n = 6).
+    #[inline(always)]
+    fn fixed<const N: usize, const NN: usize>(self) {
+        let QuasiTriangular { c, a, b, .. } = self;
+        let (Ok(c), Ok(a), Ok(b)) = (
+            <&mut [f64; NN]>::try_from(&mut c[..NN]),
+            <&[f64; NN]>::try_from(&a[..NN]),
+            <&[f64; NN]>::try_from(&b[..NN]),
+        ) else {
+            return;
+        };
+        let mut j = 0;
+        while j + 1 < N {
+            let mut acc0 = [0.0f64; N];
+            let mut acc1 = [0.0f64; N];
+            // Column j + 1 of b is zero below row j + 2.
+            for p in 0..(j + 3).min(N) {
+                let (b0, b1) = (b[j * N + p], b[(j + 1) * N + p]);
+                let ap = &a[p * N..p * N + N];
+                for i in 0..N {
+                    acc0[i] += ap[i] * b0;
+                    acc1[i] += ap[i] * b1;
+                }
+            }
+            c[j * N..j * N + N].copy_from_slice(&acc0);
+            c[(j + 1) * N..(j + 1) * N + N].copy_from_slice(&acc1);
+            j += 2;
+        }
+        if j < N {
+            let mut acc = [0.0f64; N];
+            for p in 0..N {
+                let bpj = b[j * N + p];
+                let ap = &a[p * N..p * N + N];
+                for i in 0..N {
+                    acc[i] += ap[i] * bpj;
+                }
+            }
+            c[j * N..j * N + N].copy_from_slice(&acc);
+        }
+    }
+
+    /// Column axpys over the structurally non-zero rows only, skipping zero
+    /// factors.
+    #[inline(always)]
+    fn general(self) {
+        let QuasiTriangular { n, c, a, b } = self;
+        let nn = n * n;
+        let (c, a, b) = (&mut c[..nn], &a[..nn], &b[..nn]);
+        for j in 0..n {
+            let cj = &mut c[j * n..(j + 1) * n];
+            cj.iter_mut().for_each(|x| *x = 0.0);
+            let kmax = (j + 1).min(n - 1);
+            for k in 0..=kmax {
+                let bkj = b[j * n + k];
+                if bkj == 0.0 {
+                    continue;
+                }
+                // a[:, k] is non-zero in rows 0..=k+1
+                let rows = (k + 2).min(n);
+                for (ci, ai) in cj[..rows].iter_mut().zip(&a[k * n..k * n + rows]) {
+                    *ci += ai * bkj;
+                }
+            }
+            // Rows j+2.. of column j are structurally zero; a 2x2 block's
+            // fill-in at (j+2, j) cannot occur (consecutive subdiagonals).
+            for x in cj.iter_mut().skip(j + 2) {
+                *x = 0.0;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+    use nalgebra::DMatrix;
+
+    #[test]
+    fn gemm_all_transposes_match_naive() {
+        // 5: generic loops; 6 and 12: the fixed-size kernels.
+        for n in [5usize, 6, 12] {
+            gemm_case(n);
+        }
+    }
+
+    fn gemm_case(n: usize) {
+        let a = DMatrix::from_fn(n, n, |i, j| (((j * n + i) * 7) % 11) as f64 - 5.0);
+        let b = DMatrix::from_fn(n, n, |i, j| (((j * n + i) * 5) % 13) as f64 - 6.0);
+        for (ta, tb) in [
+            (Op::N, Op::N),
+            (Op::N, Op::T),
+            (Op::T, Op::N),
+            (Op::T, Op::T),
+        ] {
+            // The destination starts at 0.5: replaced, or kept and added to.
+            for (accum, kept) in [(Accum::Replace, 0.0), (Accum::Add, 0.5)] {
+                let mut c = DMatrix::from_element(n, n, 0.5);
+                gemm(&mut c, accum, &a, ta, &b, tb, 2.0);
+                for i in 0..n {
+                    for j in 0..n {
+                        let s: f64 = (0..n)
+                            .map(|p| {
+                                let x = if ta == Op::N { a[(i, p)] } else { a[(p, i)] };
+                                let y = if tb == Op::N { b[(p, j)] } else { b[(j, p)] };
+                                x * y
+                            })
+                            .sum();
+                        assert!((c[(i, j)] - (kept + 2.0 * s)).abs() < 1e-12);
+                    }
+                }
+            }
+        }
+    }
+}
