@@ -8,9 +8,7 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::{SMatrix, SVector};
 use scout_dyn::{Robot, Terms};
 use std::hint::black_box;
-
-const Q: [f64; 6] = [0.1, -0.4, 0.8, -0.2, -0.5, 0.9];
-const QD: [f64; 6] = [0.3, -0.2, 0.1, 0.05, 0.4, -0.3];
+use test_support::scout::{STATE_Q as Q, STATE_QD as QD};
 
 fn dynamics(c: &mut Criterion) {
     let robot = Robot::scout();

@@ -4,63 +4,18 @@
 //! K-dot (warm) <= 20 us, PSA online evaluation <= 1 us.
 //!
 //! The fixture is the real nominal SDC pair (eqs. 48-50) of the Scout model
-//! (`osmc::nominal::NominalModel` on `scout_dyn::Robot::scout()`) at the Z
-//! path's start posture q = [0, -0.32, -1.37, 0, -0.32, -1.37], qd = 0.1,
-//! with Q = 100 I12, R = 0.01 I6.
+//! at the Z path's start posture with every joint speed 0.1 rad/s, with the
+//! paper's weights (`test_support::scout::scout_sdc`).
 #![allow(non_snake_case)]
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use nalgebra::{Matrix3, SMatrix, U12, U6};
-use osmc::nominal::NominalModel;
-use osmc::{Joints, Reference, State};
+use nalgebra::{SMatrix, U12, U6};
 use sdre::{
     max_real_eigenvalue, CareSolver, Expm, FiniteHorizon, LyapunovSolver, PsaGeneral, PsaSeries,
     PsaSettings, RiccatiProblem, Settings,
 };
 use std::hint::black_box;
-
-type M12 = SMatrix<f64, 12, 12>;
-type B12 = SMatrix<f64, 12, 6>;
-
-/// The Z path's start posture.
-const Q0: [f64; 6] = [0.0, -0.32, -1.37, 0.0, -0.32, -1.37];
-
-/// Scout nominal SDC form at the start posture: (A, B, S, Q, R).
-fn scout_sdc() -> (M12, B12, M12, M12, SMatrix<f64, 6, 6>) {
-    let R = SMatrix::<f64, 6, 6>::identity() * 0.01;
-    let mut nominal = NominalModel::new(
-        scout_dyn::Robot::scout(),
-        &R,
-        &[Matrix3::identity(); 2],
-        0.0,
-    )
-    .expect("nominal model");
-    let state = State {
-        q: Joints::from_column_slice(&Q0),
-        qd: Joints::from_element(0.1),
-    };
-    nominal
-        .evaluate(&state, &Reference::default())
-        .expect("evaluate");
-    (
-        nominal.step.A,
-        nominal.step.B,
-        nominal.step.S,
-        M12::identity() * 100.0,
-        R,
-    )
-}
-
-/// A changed by 1 % entrywise (pattern of +-1 %, alternating sign per call).
-fn perturbed(A: &M12, sign: f64) -> M12 {
-    let mut A2 = *A;
-    for j in 0..12 {
-        for i in 0..12 {
-            A2[(i, j)] *= 1.0 + sign * 0.01 * ((((i * 7 + j * 3) % 5) as f64) - 2.0) / 2.0;
-        }
-    }
-    A2
-}
+use test_support::scout::{damping_block, perturbed, scout_sdc, M12, PSA_SERIES};
 
 /// `SDRE_BENCH_COUNT=<name>:<n>`: run `n` calls of one bench body and exit
 /// (for deterministic instruction counts under `perf stat` / callgrind).
@@ -84,7 +39,8 @@ fn counted(mode: &Option<(String, usize)>, name: &str, mut f: impl FnMut()) {
 
 fn solvers(c: &mut Criterion) {
     let mode = count_mode();
-    let (A, B, S, Q, R) = scout_sdc();
+    let sdc = scout_sdc();
+    let (A, B, S, Q, R) = (sdc.A, sdc.B, sdc.S, sdc.Q, sdc.R);
     let p = RiccatiProblem::new(&A, &B, &Q, &R).expect("problem");
     let mut solver = CareSolver::<U12>::new(12, Settings::default()).expect("solver");
     let K0 = solver.solve_cold(&p).expect("cold").K;
@@ -105,7 +61,7 @@ fn solvers(c: &mut Criterion) {
     g.bench_function("care_cold", |b| b.iter(&mut body));
     // Warm: each call changes A by 1 % from the previous call (alternating
     // between A and its perturbation) and warm-starts from the last solution.
-    let A2 = perturbed(&A, 1.0);
+    let A2 = perturbed(&A);
     let mut pw = RiccatiProblem::from_s(&A, &S, &Q).expect("problem");
     let mut flip = false;
     solver.solve(&p).expect("warm");
@@ -117,7 +73,7 @@ fn solvers(c: &mut Criterion) {
     counted(&mode, "care_warm", &mut body);
     g.bench_function("care_warm", |b| b.iter(&mut body));
 
-    let C = -(M12::identity() * 100.0 + K0 * p.s() * K0);
+    let C = -(Q + K0 * p.s() * K0);
     // Lyapunov 12x12 including the Schur factorisation.
     let mut lw = LyapunovSolver::new(&Acl).expect("schur");
     let mut X = M12::zeros();
@@ -165,20 +121,8 @@ fn solvers(c: &mut Criterion) {
 
     // PSA: A(x) = A0 + g dA0 with dA0 the damping block; terms precomputed
     // offline, evaluation online.
-    let mut dA0 = M12::zeros();
-    dA0.fixed_view_mut::<6, 6>(6, 6)
-        .copy_from(&A.fixed_view::<6, 6>(6, 6));
-    let series = PsaSeries::new(
-        &p,
-        &dA0,
-        None,
-        PsaSettings {
-            max_order: 6,
-            tol: 1e-300,
-            g_max: 1.0,
-        },
-    )
-    .expect("psa");
+    let dA0 = damping_block(&A);
+    let series = PsaSeries::new(&p, &dA0, None, PSA_SERIES).expect("psa");
     let mut Kp = M12::zeros();
     g.bench_function("psa_online", |b| {
         b.iter(|| series.eval_into(black_box(0.3), &mut Kp).expect("psa"))
@@ -197,8 +141,8 @@ fn solvers(c: &mut Criterion) {
         b.iter(|| black_box(general.eval(black_box(&A3), None).expect("psa").K))
     });
     g.finish();
-    arm_solvers(c, &mode, &A, &S);
-    whole_solvers(c, &mode, &A, &S);
+    arm_solvers(c, &mode, &A, &S, &Q);
+    whole_solvers(c, &mode, &A, &S, &Q);
 }
 
 type M6 = SMatrix<f64, 6, 6>;
@@ -206,14 +150,11 @@ type M6 = SMatrix<f64, 6, 6>;
 /// The 6-state problem of one arm (states `[q_1..3, q_dot_1..3]` of the
 /// right arm): what the controllers solve, twice per step, because the arms
 /// are dynamically independent (`osmc::gain`).
-fn arm_solvers(c: &mut Criterion, mode: &Option<(String, usize)>, A: &M12, S: &M12) {
+fn arm_solvers(c: &mut Criterion, mode: &Option<(String, usize)>, A: &M12, S: &M12, Q: &M12) {
     let idx = [0usize, 1, 2, 6, 7, 8];
     let gather = |m: &M12| M6::from_fn(|i, j| m[(idx[i], idx[j])]);
-    let (A6, S6) = (gather(A), gather(S));
-    let Q6 = M6::identity() * 100.0;
-    let A6b = M6::from_fn(|i, j| {
-        A6[(i, j)] * (1.0 + 0.01 * ((((i * 7 + j * 3) % 5) as f64) - 2.0) / 2.0)
-    });
+    let (A6, S6, Q6) = (gather(A), gather(S), gather(Q));
+    let A6b = perturbed(&A6);
     let p = RiccatiProblem::from_s(&A6, &S6, &Q6).expect("problem");
     let mut solver = CareSolver::<U6>::new(6, Settings::default()).expect("solver");
     let K0 = solver.solve_cold(&p).expect("cold").K;
@@ -267,12 +208,11 @@ fn arm_solvers(c: &mut Criterion, mode: &Option<(String, usize)>, A: &M12, S: &M
 /// (`A[q_1, q_4] = 1e-9`, numerically negligible), so nothing splits: the
 /// cost of the whole-matrix kernels, for problems whose subsystems really
 /// are coupled.
-fn whole_solvers(c: &mut Criterion, mode: &Option<(String, usize)>, A: &M12, S: &M12) {
+fn whole_solvers(c: &mut Criterion, mode: &Option<(String, usize)>, A: &M12, S: &M12, Q: &M12) {
     let mut A = *A;
     A[(0, 3)] = 1e-9;
-    let A2 = perturbed(&A, 1.0);
-    let Q = M12::identity() * 100.0;
-    let p = RiccatiProblem::from_s(&A, S, &Q).expect("problem");
+    let A2 = perturbed(&A);
+    let p = RiccatiProblem::from_s(&A, S, Q).expect("problem");
     let mut solver = CareSolver::<U12>::new(12, Settings::default()).expect("solver");
     let sol = solver.solve_cold(&p).expect("cold");
     assert_eq!(

@@ -18,9 +18,7 @@ fn stderr(o: &Output) -> String {
 
 /// A fresh directory for one test's files.
 fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("cooparm-cli-{name}-{}", std::process::id()));
-    std::fs::create_dir_all(&d).expect("temp dir");
-    d
+    test_support::scratch("cooparm-cli-validation", name)
 }
 
 #[test]

@@ -1,8 +1,8 @@
 //! Helpers of the CLI tests: the built binary, scratch directories, child
-//! processes with a deadline, signals, and the MCAP files read back.
+//! processes with a deadline, signals, and the MCAP files read back (every
+//! message checked against its channel's schema).
 #![allow(dead_code)]
 
-use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Output, Stdio};
 use std::time::{Duration, Instant};
@@ -16,12 +16,12 @@ pub fn cooparm() -> Command {
     Command::new(env!("CARGO_BIN_EXE_cooparm"))
 }
 
+pub use test_support::mcap::read_checked as read_mcap;
+pub use test_support::names;
+
 /// A fresh, empty scratch directory for one test.
 pub fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("cooparm-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).expect("scratch dir");
-    d
+    test_support::scratch("cooparm-cli", name)
 }
 
 /// A configuration of a short run: a 1 s Z path (a simulation is a fraction
@@ -100,51 +100,4 @@ pub fn wait_until(what: &str, mut cond: impl FnMut() -> bool) {
 pub fn temp_of(target: &Path, pid: u32) -> PathBuf {
     let name = target.file_name().expect("name").to_string_lossy();
     target.with_file_name(format!(".{name}.tmp-{pid}"))
-}
-
-/// An MCAP file read back: messages per topic and the metadata records.
-pub struct Recording {
-    /// Messages per topic.
-    pub topics: HashMap<String, usize>,
-    /// Metadata records by name.
-    pub metadata: HashMap<String, BTreeMap<String, String>>,
-}
-
-/// Reads an MCAP file, checking that it is complete (footer and end magic)
-/// and that every chunk's CRC holds.
-pub fn read_mcap(path: &Path) -> Recording {
-    let bytes = std::fs::read(path).expect("read the MCAP file");
-    let mut metadata = HashMap::new();
-    let mut footer = false;
-    for r in mcap::read::LinearReader::new(&bytes).expect("MCAP magic at both ends") {
-        match r.expect("record") {
-            mcap::records::Record::Metadata(m) => {
-                metadata.insert(m.name, m.metadata);
-            }
-            mcap::records::Record::Footer(_) => footer = true,
-            _ => {}
-        }
-    }
-    assert!(footer, "no footer: the file is not complete");
-    let mut topics = HashMap::new();
-    let stream = mcap::MessageStream::new_with_options(
-        &bytes,
-        mcap::read::Options::ValidateChunkCrcs.into(),
-    )
-    .expect("stream");
-    for m in stream {
-        let m = m.expect("message (CRC checked)");
-        *topics.entry(m.channel.topic.clone()).or_default() += 1;
-    }
-    Recording { topics, metadata }
-}
-
-/// The names in `dir`, sorted.
-pub fn names(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir)
-        .expect("ls")
-        .map(|e| e.expect("entry").file_name().to_string_lossy().to_string())
-        .collect();
-    v.sort();
-    v
 }

@@ -10,12 +10,10 @@ use std::process::Command;
 
 use dlcc::output_file::{Input, OutputRefusal};
 use dlcc::{DlccError, McapRecorder, StepRecord};
+use test_support::names;
 
 fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("dlcc-outpaths-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).expect("scratch dir");
-    d
+    test_support::scratch("dlcc-outpaths", name)
 }
 
 fn run(cmd: &str, args: &[&Path]) -> bool {
@@ -39,21 +37,10 @@ fn refusal(e: DlccError) -> OutputRefusal {
     }
 }
 
-fn names(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir)
-        .expect("ls")
-        .map(|e| e.expect("entry").file_name().to_string_lossy().to_string())
-        .collect();
-    v.sort();
-    v
-}
-
+/// A complete recording with messages, each valid against its schema.
 fn is_mcap(path: &Path) -> bool {
     let bytes = std::fs::read(path).expect("read");
-    mcap::MessageStream::new(&bytes).is_ok_and(|s| {
-        let messages: Vec<_> = s.collect();
-        !messages.is_empty() && messages.iter().all(Result::is_ok)
-    })
+    test_support::mcap::check(&bytes).is_ok_and(|r| !r.topics.is_empty())
 }
 
 #[test]

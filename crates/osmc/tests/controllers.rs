@@ -13,7 +13,8 @@ use osmc::{
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use scout_dyn::Robot;
-use support::{perturbed_scout, run, slow_reference, Plant, Q0};
+use support::{perturbed_scout, run, slow_reference, Plant};
+use test_support::scout::Q0;
 
 fn cartesian() -> Robot {
     let path = format!("{}/tests/data/cartesian.urdf", env!("CARGO_MANIFEST_DIR"));

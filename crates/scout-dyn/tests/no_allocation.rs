@@ -1,30 +1,13 @@
 //! The control-loop calls allocate nothing: a counting global allocator
 //! watches `Robot::terms`, `Robot::sdc_into`, `Robot::rnea_into` and
 //! `Robot::forward_dynamics` after the workspace is made.
-#![allow(unsafe_code)] // GlobalAlloc is an unsafe trait.
-
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use nalgebra::{SMatrix, SVector};
 use scout_dyn::{Robot, Terms};
-
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
+use test_support::scout::{STATE_Q, STATE_QD};
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static ALLOC: test_support::CountingAlloc = test_support::CountingAlloc;
 
 #[test]
 fn control_loop_calls_do_not_allocate() {
@@ -35,25 +18,23 @@ fn control_loop_calls_do_not_allocate() {
     let mut b = SMatrix::<f64, 12, 6>::zeros();
     let mut tau = SVector::<f64, 6>::zeros();
     let mut qdd = [0.0; 6];
-    let q = [0.1, -0.4, 0.8, -0.2, -0.5, 0.9];
-    let qd = [0.3, -0.2, 0.1, 0.05, 0.4, -0.3];
     // Warm up once (nothing lazily allocated may hide in the first call).
-    robot.terms(&mut data, &q, &qd, &mut terms).expect("terms");
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
-    for _ in 0..100 {
-        robot.terms(&mut data, &q, &qd, &mut terms).expect("terms");
-        robot.sdc_into(&mut data, &mut a, &mut b).expect("sdc");
-        robot
-            .rnea_into(&mut data, &qdd.clone(), &mut tau)
-            .expect("rnea");
-        robot
-            .forward_dynamics(&mut data, &[0.1; 6], &mut qdd)
-            .expect("fd");
-    }
-    let after = ALLOCATIONS.load(Ordering::SeqCst);
-    assert_eq!(
-        after - before,
-        0,
-        "heap allocations in the control-loop calls"
-    );
+    robot
+        .terms(&mut data, &STATE_Q, &STATE_QD, &mut terms)
+        .expect("terms");
+    let n = test_support::allocations_in(|| {
+        for _ in 0..100 {
+            robot
+                .terms(&mut data, &STATE_Q, &STATE_QD, &mut terms)
+                .expect("terms");
+            robot.sdc_into(&mut data, &mut a, &mut b).expect("sdc");
+            robot
+                .rnea_into(&mut data, &qdd.clone(), &mut tau)
+                .expect("rnea");
+            robot
+                .forward_dynamics(&mut data, &[0.1; 6], &mut qdd)
+                .expect("fd");
+        }
+    });
+    assert_eq!(n, 0, "heap allocations in the control-loop calls");
 }

@@ -104,12 +104,7 @@ fn scout_cold_and_warm() {
         s.report
     );
     // Warm start: A perturbed by 1 % (damping block and coupling).
-    let mut A2 = A;
-    for j in 0..12 {
-        for i in 0..12 {
-            A2[(i, j)] *= 1.0 + 0.01 * (((i * 7 + j * 3) % 5) as f64 - 2.0) / 2.0;
-        }
-    }
+    let A2 = test_support::scout::perturbed(&A);
     let mut p2 = p.clone();
     p2.set_a(&A2).unwrap();
     let w = solver.solve(&p2).unwrap();

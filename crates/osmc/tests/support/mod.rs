@@ -4,9 +4,6 @@
 use osmc::{Controller, Joints, Reference, State, StepOutput};
 use scout_dyn::Robot;
 
-/// The Scout start posture of the Z path (Down elbow, docs/scenario.md).
-pub const Q0: [f64; 6] = [0.0, -0.32, -1.37, 0.0, -0.32, -1.37];
-
 /// A slow joint-space reference: `q0 + a sin(w t)` per joint.
 pub fn slow_reference(t: f64, q0: &[f64; 6]) -> Reference {
     let (a, w) = (0.2, 1.5);

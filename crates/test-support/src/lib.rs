@@ -1,0 +1,19 @@
+//! Fixtures and checks shared by the workspace's tests and benches. A
+//! dev-dependency only, never published.
+//!
+//! - [`alloc`]: a global allocator that counts allocations, for the tests
+//!   that the control-loop calls allocate nothing;
+//! - [`scout`]: postures, a trajectory, the controllers of a control step
+//!   and the SDC problem of the Scout;
+//! - [`files`]: scratch directories;
+//! - `mcap` (feature `mcap`): an MCAP file read back with every message
+//!   checked against its channel's JSON Schema.
+
+pub mod alloc;
+pub mod files;
+#[cfg(feature = "mcap")]
+pub mod mcap;
+pub mod scout;
+
+pub use alloc::{allocations_in, CountingAlloc};
+pub use files::{names, scratch};
