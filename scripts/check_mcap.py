@@ -3,13 +3,14 @@
 
 Usage: scripts/check_mcap.py FILE.mcap [--expect-topic TOPIC ...] [--layout LAYOUT.json]
 
-Uses the PyPI `mcap` package (`pip install mcap`). Checks, with CRC
-validation on:
+Uses the PyPI packages `mcap` and `jsonschema` (`pip install mcap
+jsonschema`). Checks, with CRC validation on:
 
 - the file reads from start to end (linear pass, chunk and data CRCs) and its
   summary agrees with the messages found (per-channel counts);
-- every channel has a `jsonschema` schema that is JSON, and `json` messages
-  that each decode as a JSON object;
+- every channel has a `jsonschema` schema that is a valid JSON Schema, and
+  `json` messages that each decode as a JSON object valid against its
+  channel's schema;
 - log time equals publish time, and a message's own `timestamp`
   {sec, nsec} equals its log time;
 - log times never decrease within a channel;
@@ -30,10 +31,15 @@ import re
 import sys
 
 try:
+    import jsonschema
     from mcap.reader import NonSeekingReader, make_reader
-except ImportError:  # pragma: no cover - environment problem
-    print("check_mcap: the Python package 'mcap' is not installed (pip install mcap)", file=sys.stderr)
+except ImportError as e:  # pragma: no cover - environment problem
+    print(f"check_mcap: the Python package '{e.name}' is not installed (pip install mcap jsonschema)",
+          file=sys.stderr)
     sys.exit(2)
+
+# Schema violations reported per channel at most; the count of the rest follows.
+MAX_VIOLATIONS_SHOWN = 5
 
 
 def resolve(value, path):
@@ -46,12 +52,34 @@ def resolve(value, path):
     return value
 
 
+def schema_validator(name, data):
+    """The validator of a channel's JSON Schema, or a problem (str) when the
+    schema is not JSON or not a valid JSON Schema."""
+    try:
+        schema = json.loads(data)
+        cls = jsonschema.validators.validator_for(schema)
+        cls.check_schema(schema)
+    except ValueError as e:
+        return f"schema {name} is not JSON ({e})"
+    except jsonschema.exceptions.SchemaError as e:
+        return f"schema {name} is not a valid JSON Schema ({e.message})"
+    return cls(schema)
+
+
+def violations(validator, value):
+    """Each way `value` violates the schema, as `/json/pointer: message`."""
+    return [f"/{'/'.join(str(p) for p in e.absolute_path)}: {e.message}"
+            for e in sorted(validator.iter_errors(value), key=lambda e: list(map(str, e.absolute_path)))]
+
+
 def check(path, expect_topics, layout=None):
     problems = []
     first_message = {}
     counts = {}
     first_last = {}
     schemas = {}
+    validators = {}
+    violating = {}
     last_time = {}
     joint_state_topics = []
 
@@ -67,10 +95,11 @@ def check(path, expect_topics, layout=None):
                     schemas[topic] = schema.name
                     if schema.encoding != "jsonschema":
                         problems.append(f"{topic}: schema encoding {schema.encoding!r}, expected 'jsonschema'")
-                    try:
-                        json.loads(schema.data)
-                    except ValueError as e:
-                        problems.append(f"{topic}: schema is not JSON ({e})")
+                    v = schema_validator(schema.name, schema.data)
+                    if isinstance(v, str):
+                        problems.append(f"{topic}: {v}")
+                    else:
+                        validators[topic] = v
                     if schema.name == "foxglove.JointStates":
                         joint_state_topics.append(topic)
                 if channel.message_encoding != "json":
@@ -92,6 +121,14 @@ def check(path, expect_topics, layout=None):
                 problems.append(f"{topic}: message {counts[topic]} is not a JSON object")
                 continue
             first_message.setdefault(topic, value)
+            if topic in validators:
+                found = violations(validators[topic], value)
+                if found:
+                    n = violating.setdefault(topic, 0)
+                    violating[topic] = n + 1
+                    if n < MAX_VIOLATIONS_SHOWN:
+                        problems.append(f"{topic}: message {counts[topic]} violates schema "
+                                        f"{schemas[topic]}: {'; '.join(found)}")
             stamp = value.get("timestamp")
             if stamp is not None:
                 try:
@@ -142,6 +179,9 @@ def check(path, expect_topics, layout=None):
                     continue
                 if not isinstance(v, (int, float)) or isinstance(v, bool):
                     problems.append(f"layout {panel}: path {p.get('value')} is not a number ({v!r})")
+    for topic, n in violating.items():
+        if n > MAX_VIOLATIONS_SHOWN:
+            problems.append(f"{topic}: {n} messages violate schema {schemas[topic]} in all")
     for topic in expect_topics:
         if counts.get(topic, 0) == 0:
             problems.append(f"expected topic {topic} has no messages")

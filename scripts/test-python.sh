@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Python bindings, from a fresh clone: venv, `pip install ./py` (builds the
 # Rust extension with maturin), the test dependencies, the CLI (for the MCAP
-# test), then pytest on py/tests (which also executes the notebook).
+# tests), then pytest on py/tests (which also executes the notebook and the
+# README's Python example).
 # Exits non-zero on any failure. Env: PYTHON (default python3), VENV
 # (default target/py-venv), COOPARM_BIN (default: build target/release/cooparm).
 set -euo pipefail
@@ -17,7 +18,7 @@ PY="$VENV/bin/python"
 "$PY" -m pip install --quiet --upgrade pip
 # Test dependencies first (wheels only), then the package itself.
 "$PY" -m pip install --quiet --only-binary=:all: \
-    pytest numpy scipy pin mcap nbclient nbformat ipykernel matplotlib
+    pytest numpy scipy pin mcap jsonschema nbclient nbformat ipykernel matplotlib
 "$PY" -m pip install --quiet ./py
 
 if [ -z "${COOPARM_BIN:-}" ]; then

@@ -1,6 +1,8 @@
 """Simulation from Python, the MCAP file of the CLI read with the official
-`mcap` package, and GIL release."""
+`mcap` package and checked by scripts/check_mcap.py (every message against
+its channel's JSON Schema), and GIL release."""
 
+import importlib.util
 import json
 import os
 import re
@@ -162,6 +164,67 @@ def test_cli_mcap_matches_the_run(tmp_path):
     np.testing.assert_allclose(data["/end_effector"]["left.error_norm"], run["ee_error_norm"][:, 1],
                                **close)
     assert data["/joint_states"]["joints.position"].shape == (samples, 6)
+
+
+def check_mcap():
+    """scripts/check_mcap.py as a module."""
+    pytest.importorskip("mcap")
+    pytest.importorskip("jsonschema")
+    spec = importlib.util.spec_from_file_location("check_mcap", ROOT / "scripts" / "check_mcap.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def one_channel_file(path, topic, schema, messages):
+    """An MCAP file of one channel with `schema` (an mcap Schema record),
+    carrying `messages` (dicts) at 1 ms intervals."""
+    from mcap.writer import Writer
+
+    with open(path, "wb") as f:
+        w = Writer(f)
+        w.start()
+        sid = w.register_schema(name=schema.name, encoding=schema.encoding, data=schema.data)
+        cid = w.register_channel(topic=topic, message_encoding="json", schema_id=sid)
+        for k, m in enumerate(messages):
+            ns = k * 1_000_000
+            body = dict(m, timestamp={"sec": 0, "nsec": ns})
+            w.add_message(channel_id=cid, log_time=ns, publish_time=ns,
+                          data=json.dumps(body).encode())
+        w.finish()
+
+
+def test_cli_mcap_messages_match_their_schemas(tmp_path, capsys):
+    """Every message of the CLI's recording is valid against its channel's
+    schema (and the rest of check_mcap.py holds); the check fails on a
+    message that violates the schema it came with."""
+    from mcap.reader import make_reader
+
+    checker = check_mcap()
+    out = tmp_path / "run.mcap"
+    p = subprocess.run([str(cli()), "simulate", "--controller", "sdre", "--timing", "continuous",
+                        "--out", str(out)], capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    assert checker.check(out, ["/joints", "/torque"], ROOT / "docs" / "foxglove-layout.json") == []
+
+    with open(out, "rb") as f:
+        schema, _, message = next(make_reader(f).iter_messages(topics=["/joints"]))
+    valid = json.loads(message.data)
+    bad = dict(valid, q=["not a number"] + valid["q"][1:])
+    missing = {k: v for k, v in valid.items() if k != "q_error"}
+
+    def schema_problems(messages):
+        path = tmp_path / "one.mcap"
+        one_channel_file(path, "/joints", schema, messages)
+        return [p for p in checker.check(path, []) if "violate" in p]
+
+    assert schema_problems([valid]) == []
+    for wrong, where in [(bad, "/q/0"), (missing, "'q_error' is a required property")]:
+        problems = schema_problems([valid, wrong])
+        assert len(problems) == 1, problems
+        assert problems[0].startswith("/joints: message 2 violates schema cooparm.Joints"), problems
+        assert where in problems[0], problems
+    capsys.readouterr()
 
 
 def test_read_mcap_rejects_a_corrupt_file(tmp_path):

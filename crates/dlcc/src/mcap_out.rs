@@ -396,26 +396,51 @@ fn timestamp_schema() -> Value {
             "sec": { "type": "integer", "minimum": 0 },
             "nsec": { "type": "integer", "minimum": 0, "maximum": 999_999_999 }
         },
+        "required": ["sec", "nsec"],
         "description": "Simulation time"
     })
 }
 
-fn numbers(description: &str) -> Value {
-    json!({ "type": "array", "items": { "type": "number" }, "description": description })
+/// A number as [`num`] writes it: null where the value is not finite (a
+/// diverged run).
+fn number(description: &str) -> Value {
+    let mut n = json!({ "type": ["number", "null"] });
+    if !description.is_empty() {
+        n["description"] = json!(description);
+    }
+    n
 }
 
-fn vector3(description: &str) -> Value {
+fn numbers(description: &str) -> Value {
+    json!({ "type": "array", "items": number(""), "description": description })
+}
+
+/// An object with `properties`, every one of them required (the recorder
+/// writes them all).
+fn fields(description: &str, properties: Value) -> Value {
+    let required: Vec<String> = properties
+        .as_object()
+        .map(|o| o.keys().cloned().collect())
+        .unwrap_or_default();
     json!({
         "type": "object",
         "description": description,
-        "properties": {
-            "x": { "type": "number" }, "y": { "type": "number" }, "z": { "type": "number" }
-        }
+        "properties": properties,
+        "required": required
     })
 }
 
+fn vector3(description: &str) -> Value {
+    fields(
+        description,
+        json!({ "x": number(""), "y": number(""), "z": number("") }),
+    )
+}
+
 fn object(title: &str, description: &str, properties: Value) -> Value {
-    json!({ "title": title, "description": description, "type": "object", "properties": properties })
+    let mut o = fields(description, properties);
+    o["title"] = json!(title);
+    o
 }
 
 /// The JSON Schema of each channel.
@@ -437,10 +462,10 @@ pub fn schema(name: &str) -> Value {
                         "type": "object",
                         "properties": {
                             "name": { "type": "string", "description": "Joint name" },
-                            "position": { "type": "number", "description": "rad" },
-                            "velocity": { "type": "number", "description": "rad/s" },
-                            "acceleration": { "type": "number", "description": "rad/s^2" },
-                            "effort": { "type": "number", "description": "N m" }
+                            "position": number("rad"),
+                            "velocity": number("rad/s"),
+                            "acceleration": number("rad/s^2"),
+                            "effort": number("N m")
                         },
                         "required": ["name"]
                     }
@@ -461,15 +486,15 @@ pub fn schema(name: &str) -> Value {
             }),
         ),
         "cooparm.EndEffectors" => {
-            let arm = json!({
-                "type": "object",
-                "properties": {
+            let arm = fields(
+                "One arm's end effector",
+                json!({
                     "position": vector3("R_e, world, m"),
                     "desired": vector3("R_ed, world, m"),
                     "error": vector3("R_e - R_ed, m"),
-                    "error_norm": { "type": "number", "description": "E(t) of eq (59), m" }
-                }
-            });
+                    "error_norm": number("E(t) of eq (59), m")
+                }),
+            );
             object(
                 "cooparm.EndEffectors",
                 "End-effector tracking, eq (59)",
@@ -477,7 +502,7 @@ pub fn schema(name: &str) -> Value {
                     "timestamp": ts,
                     "right": arm,
                     "left": arm,
-                    "max_error_norm": { "type": "number", "description": "max of the arms' E(t), m" }
+                    "max_error_norm": number("max of the arms' E(t), m")
                 }),
             )
         }
@@ -492,22 +517,22 @@ pub fn schema(name: &str) -> Value {
                 "max": numbers("tau_max(w), N m"),
                 "clipped": { "type": "array", "items": { "type": "integer" }, "description": "1 if clipped" },
                 "clipped_mask": { "type": "integer", "description": "bit k: joint k clipped" },
-                "norm": { "type": "number", "description": "|applied|, N m" }
+                "norm": number("|applied|, N m")
             }),
         ),
         "cooparm.SlidingSurface" => object(
             "cooparm.SlidingSurface",
             "Sliding variable s = B^T K x_tilde, eq (3)",
-            json!({ "timestamp": ts, "s": numbers("s"), "norm": { "type": "number" } }),
+            json!({ "timestamp": ts, "s": numbers("s"), "norm": number("|s|") }),
         ),
         "cooparm.LoadShares" => {
-            let arm = json!({
-                "type": "object",
-                "properties": {
-                    "percent": { "type": "number", "description": "share of the payload, %" },
+            let arm = fields(
+                "One arm's share of the payload",
+                json!({
+                    "percent": number("share of the payload, %"),
                     "force": vector3("force on the end effector, N")
-                }
-            });
+                }),
+            );
             object(
                 "cooparm.LoadShares",
                 "Load distribution, eqs (43)-(46)",

@@ -1,21 +1,22 @@
 //! The MCAP recording read back with the mcap crate's reader (chunk CRCs
-//! checked), and an interrupted writer that must leave no file under the
-//! requested name.
+//! checked) and every message checked against its channel's JSON Schema
+//! (`test_support::mcap`), a message that violates its schema rejected, and
+//! an interrupted writer that must leave no file under the requested name.
 
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
+use std::io::Cursor;
 use std::path::PathBuf;
 
 use dlcc::config::Config;
-use dlcc::mcap_out::McapRecorder;
+use dlcc::mcap_out::{schema, McapRecorder};
 use dlcc::path::JointReference;
-use dlcc::record::StepRecord;
-use osmc::{State, StepOutput};
-use serde_json::Value;
+use dlcc::record::{BindingLimit, StepRecord, TrialRecord};
+use osmc::{Joints, State, StepOutput};
+use serde_json::{json, Value};
+use test_support::mcap::{check, check_each, McapError};
 
 fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("dlcc-readback-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&d).expect("scratch dir");
-    d
+    test_support::scratch("dlcc-readback", name)
 }
 
 /// Records the default Z path under perfect tracking (state = reference) at
@@ -57,31 +58,10 @@ fn every_channel_reads_back_as_json_with_sim_timestamps() {
     let path = dir.join("run.mcap");
     let (steps, times) = record(&path);
     let bytes = std::fs::read(&path).expect("read");
-    let stream = mcap::MessageStream::new_with_options(
-        &bytes,
-        mcap::read::Options::ValidateChunkCrcs.into(),
-    )
-    .expect("stream");
     let mut per_topic: HashMap<String, Vec<u64>> = HashMap::new();
     let mut max_error: f64 = 0.0;
-    for m in stream {
-        let m = m.expect("message (CRC checked)");
-        let v: Value = serde_json::from_slice(&m.data)
-            .unwrap_or_else(|e| panic!("{} is not JSON: {e}", m.channel.topic));
-        let schema = m
-            .channel
-            .schema
-            .as_ref()
-            .expect("every channel has a schema");
-        assert_eq!(schema.encoding, "jsonschema");
-        let _: Value = serde_json::from_slice(&schema.data).expect("schema is JSON");
-        assert_eq!(m.log_time, m.publish_time);
-        if m.channel.topic != "/robot_description" {
-            let ts = &v["timestamp"];
-            let ns = ts["sec"].as_u64().expect("sec") * 1_000_000_000
-                + ts["nsec"].as_u64().expect("nsec");
-            assert_eq!(ns, m.log_time, "{}", m.channel.topic);
-        }
+    check_each(&bytes, |m, v| {
+        let schema = m.channel.schema.as_ref().expect("checked: has a schema");
         match m.channel.topic.as_str() {
             "/joint_states" => {
                 assert_eq!(schema.name, "foxglove.JointStates");
@@ -109,7 +89,8 @@ fn every_channel_reads_back_as_json_with_sim_timestamps() {
             .entry(m.channel.topic.clone())
             .or_default()
             .push(m.log_time);
-    }
+    })
+    .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     for topic in [
         "/joint_states",
         "/joints",
@@ -147,6 +128,161 @@ fn every_channel_reads_back_as_json_with_sim_timestamps() {
         Config::default()
     );
     std::fs::remove_dir_all(&dir).ok();
+}
+
+fn trial(index: usize, passed: bool) -> TrialRecord {
+    TrialRecord {
+        index,
+        controller: "osmc".into(),
+        timing: "sampled".into(),
+        payload: 0.5 + index as f64 * 0.25,
+        passed,
+        binding: (!passed).then_some(BindingLimit::Torque),
+        time: (!passed).then_some(2.5),
+        joint: (!passed).then(|| "r_joint2".into()),
+        max_error: if passed { 1e-3 } else { f64::NAN },
+        saturated_time: 0.0,
+        message: String::new(),
+    }
+}
+
+/// What `cooparm dlcc` writes besides the plain steps: trial summaries,
+/// steps under a run prefix (a diverged one among them, whose non-finite
+/// values are null) and a metadata record; each message valid against its
+/// channel's schema.
+#[test]
+fn dlcc_channels_and_diverged_steps_match_their_schemas() {
+    let dir = scratch("dlcc");
+    let path = dir.join("dlcc.mcap");
+    let mut rec = McapRecorder::create(&path, vec!["j0".into(); 6]).expect("create");
+    rec.write_trial(0.0, &trial(0, true)).expect("trial");
+    rec.write_trial(1e-3, &trial(1, false)).expect("trial");
+    let mut step = StepRecord::default();
+    rec.write_step("/osmc/sampled/last_pass", &step)
+        .expect("step");
+    step.q = Joints::repeat(f64::NAN);
+    step.torque[2] = f64::INFINITY;
+    rec.write_step("/osmc/sampled/first_fail", &step)
+        .expect("step");
+    rec.metadata(
+        "run",
+        BTreeMap::from([("cancelled".into(), "false".into())]),
+    )
+    .expect("metadata");
+    rec.finish().expect("finish");
+    let bytes = std::fs::read(&path).expect("read");
+    let mut nulls = 0;
+    let got = check_each(&bytes, |m, v| {
+        if m.channel.topic == "/osmc/sampled/first_fail/joints" {
+            nulls += v["q"]
+                .as_array()
+                .expect("q")
+                .iter()
+                .filter(|x| x.is_null())
+                .count();
+        }
+    })
+    .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(got.topics["/dlcc/trials"], 2);
+    for prefix in ["/osmc/sampled/last_pass", "/osmc/sampled/first_fail"] {
+        for topic in [
+            "joint_states",
+            "joints",
+            "end_effector",
+            "torque",
+            "sliding_surface",
+            "load_share",
+        ] {
+            assert_eq!(
+                got.topics[&format!("{prefix}/{topic}")],
+                1,
+                "{prefix}/{topic}"
+            );
+        }
+    }
+    assert_eq!(nulls, 6, "the diverged angles are null");
+    assert_eq!(got.metadata["run"]["cancelled"], "false");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A file of one channel with the recorder's schema `schema_name`, carrying
+/// `messages` at 1 ms intervals (each given the matching `timestamp` unless
+/// it has one).
+fn one_channel(topic: &str, schema_name: &str, messages: &[Value]) -> Vec<u8> {
+    let mut w = mcap::Writer::new(Cursor::new(Vec::new())).expect("writer");
+    let text = schema(schema_name).to_string();
+    let schema_id = w
+        .add_schema(schema_name, "jsonschema", text.as_bytes())
+        .expect("schema");
+    let channel = w
+        .add_channel(schema_id, topic, "json", &BTreeMap::new())
+        .expect("channel");
+    for (k, m) in messages.iter().enumerate() {
+        let ns = k as u64 * 1_000_000;
+        let mut m = m.clone();
+        if m.get("timestamp").is_none() {
+            m["timestamp"] = json!({ "sec": 0, "nsec": ns });
+        }
+        let header = mcap::records::MessageHeader {
+            channel_id: channel,
+            sequence: k as u32,
+            log_time: ns,
+            publish_time: ns,
+        };
+        w.write_to_known_channel(&header, m.to_string().as_bytes())
+            .expect("message");
+    }
+    w.finish().expect("finish");
+    w.into_inner().into_inner()
+}
+
+/// The schema check can fail: a message that its channel's schema rejects
+/// (a wrong type, a missing field, a count out of range) fails the read-back,
+/// naming the topic, the message and the field, while the same channel with
+/// only the valid message passes.
+#[test]
+fn a_message_that_violates_its_schema_is_rejected() {
+    let six = json!([0.0, 0.1, 0.2, 0.3, 0.4, 0.5]);
+    let valid = json!({ "q": six, "qd": six, "q_des": six, "qd_des": six, "q_error": six });
+    let passed = check(&one_channel(
+        "/joints",
+        "cooparm.Joints",
+        std::slice::from_ref(&valid),
+    ))
+    .unwrap_or_else(|e| panic!("the valid message must pass: {e}"));
+    assert_eq!(passed.topics["/joints"], 1);
+    let mut wrong_type = valid.clone();
+    wrong_type["q"][3] = json!("0.3");
+    let mut missing = valid.clone();
+    missing.as_object_mut().expect("object").remove("q_error");
+    let mut negative_time = valid.clone();
+    negative_time["timestamp"] = json!({ "sec": -1, "nsec": 0 });
+    for (bad, field) in [
+        (wrong_type, "/q/3"),
+        (missing, "q_error"),
+        (negative_time, "/timestamp/sec"),
+    ] {
+        match check(&one_channel(
+            "/joints",
+            "cooparm.Joints",
+            &[valid.clone(), bad],
+        )) {
+            Err(McapError::Violates {
+                topic,
+                index,
+                schema,
+                errors,
+            }) => {
+                assert_eq!((topic.as_str(), index), ("/joints", 1));
+                assert_eq!(schema, "cooparm.Joints");
+                assert!(
+                    errors.iter().any(|e| e.contains(field)),
+                    "{field}: {errors:?}"
+                );
+            }
+            other => panic!("{field}: expected a schema violation, got {other:?}"),
+        }
+    }
 }
 
 /// The child half of `killed_writer_leaves_no_final_file`: writes part of a
