@@ -5,14 +5,13 @@
 //! the master end and both file descriptors, and runs one thread that
 //!
 //! 1. integrates the plant ([`crate::plant::Plant`], RK4 at a fine step,
-//!    default 0.1 ms) in emulated real time: the plant's clock follows the
-//!    wall clock since the start, with the applied duties held between
-//!    Commands;
+//!    default 0.1 ms) on the device clock, with the applied duties held
+//!    between Commands, and checks the device's link watchdog at the end of
+//!    every plant step;
 //! 2. reads the bytes the host writes to the pty's other end (its path is
 //!    [`Emulator::path`]), runs them through the optional fault injection
 //!    ([`crate::faults`]), the [`Framer`] and the device state machine
-//!    [`Device`] (watchdog 50 ms by default, checked every loop iteration,
-//!    i.e. at least every plant step);
+//!    [`Device`] (watchdog 50 ms by default);
 //! 3. answers with the device's replies. The ADC readings in Telemetry are
 //!    the plant's joint angles through the inverse calibration
 //!    ([`Calibration::counts_saturating`]), plus optional seeded noise,
@@ -34,19 +33,25 @@
 //! ([`EmulatorConfig::brake_when_disarmed`]), so that a session starts from
 //! the configured pose at rest.
 //!
-//! The device clock (its `micros()`, the watchdog, the plant's time) is the
-//! wall clock since the start less the times the operating system froze
-//! the emulator thread for more than [`FREEZE_THRESHOLD`] (a busy or
-//! virtual machine): a real Due is not stopped by the host's scheduler, so
-//! such a freeze must not trip its watchdog. Freezes are logged
-//! ([`EmulatorLog::freezes`]); the injected `stall` is not one.
+//! The device clock (its `micros()`, the watchdog, the plant's time) is
+//! [`EmulatorConfig::clock`]. By default ([`Clock::Wall`]) it is the wall
+//! clock since the start less the times the operating system froze the
+//! emulator thread for more than [`FREEZE_THRESHOLD`] (a busy or virtual
+//! machine): a real Due is not stopped by the host's scheduler, so such a
+//! freeze must not trip its watchdog. Freezes are logged
+//! ([`EmulatorLog::freezes`]); the injected `stall` is not one. A
+//! [`Clock::Simulated`] clock moves only when its owner moves it
+//! ([`SimulatedClock::advance`]): the device then lives through exactly the
+//! time it is given, plant step by plant step, however loaded the machine,
+//! and answers the host at once (the host's own timeouts stay on the wall
+//! clock).
 //!
 //! The firmware sends nothing while DTR is low; a pty has no DTR line, so
 //! the emulator always answers.
 
 use std::collections::VecDeque;
 use std::io::{self, Read, Write};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
@@ -96,6 +101,46 @@ pub struct EmulatorConfig {
     /// Default: in optimised builds only; an unoptimised build cannot keep
     /// the plant in real time and would spin at real-time priority.
     pub realtime: bool,
+    /// Where the device's time comes from (default: the wall clock).
+    pub clock: Clock,
+}
+
+/// Where the emulated device's time comes from (see the module docs).
+#[derive(Debug, Clone, Default)]
+pub enum Clock {
+    /// The wall clock since the start, less the freezes of the emulator
+    /// thread: the device lives in real time.
+    #[default]
+    Wall,
+    /// A clock that its owner moves on.
+    Simulated(SimulatedClock),
+}
+
+/// A device clock that moves only by [`SimulatedClock::advance`], shared by
+/// the emulator and its owner (clones share the time).
+#[derive(Debug, Clone, Default)]
+pub struct SimulatedClock(Arc<AtomicU64>);
+
+impl SimulatedClock {
+    /// A clock at zero.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Time since the start.
+    pub fn now(&self) -> Duration {
+        Duration::from_nanos(self.0.load(Ordering::SeqCst))
+    }
+
+    /// Moves the clock on by `by` (saturating at about 584 years).
+    pub fn advance(&self, by: Duration) {
+        let by = u64::try_from(by.as_nanos()).unwrap_or(u64::MAX);
+        let _ = self
+            .0
+            .fetch_update(Ordering::SeqCst, Ordering::SeqCst, |t| {
+                Some(t.saturating_add(by))
+            });
+    }
 }
 
 impl Default for EmulatorConfig {
@@ -112,6 +157,7 @@ impl Default for EmulatorConfig {
             log_limit: 2_000_000,
             brake_when_disarmed: true,
             realtime: !cfg!(debug_assertions),
+            clock: Clock::Wall,
         }
     }
 }
@@ -180,7 +226,7 @@ pub struct EmulatorLog {
     pub q: [f64; JOINTS],
     /// Plant joint speeds at the last update.
     pub qd: [f64; JOINTS],
-    /// Largest lag of the plant behind the wall clock seen, seconds.
+    /// Largest lag of the plant behind the device clock seen, seconds.
     pub max_plant_lag: f64,
     /// Hardware-watchdog resets emulated (stalls of 250 ms or more).
     pub resets: u32,
@@ -308,10 +354,15 @@ struct Core<'a> {
     device: Device,
     plant: Plant,
     start: Instant,
+    /// The plant's step.
+    step: Duration,
+    /// The device time the plant has reached (whole steps).
+    plant_time: Duration,
     master: TTYPort,
     tx_corrupter: Option<Corrupter>,
     noise: ChaCha8Rng,
-    tx_queue: VecDeque<(Instant, Vec<u8>)>,
+    /// Delayed frames and the device time they are due.
+    tx_queue: VecDeque<(Duration, Vec<u8>)>,
     scratch: Vec<u8>,
     last_outputs: [i16; JOINTS],
     last_state: LinkState,
@@ -336,10 +387,20 @@ fn micros(d: Duration) -> u32 {
 }
 
 impl Core<'_> {
-    /// The emulated device's clock at wall time `at`: time since the
-    /// start, less the freezes of the emulator thread (see
-    /// [`FREEZE_THRESHOLD`]); never runs backwards.
-    fn elapsed(&mut self, at: Instant) -> Duration {
+    /// The device clock now (see [`Clock`]); never runs backwards.
+    fn now(&mut self) -> Duration {
+        let t = match &self.cfg.clock {
+            Clock::Wall => self.wall_device_time(Instant::now()),
+            Clock::Simulated(c) => c.now(),
+        };
+        let t = t.max(self.last_device);
+        self.last_device = t;
+        t
+    }
+
+    /// The device time at wall time `at`: time since the start, less the
+    /// freezes of the emulator thread (see [`FREEZE_THRESHOLD`]).
+    fn wall_device_time(&mut self, at: Instant) -> Duration {
         let wall = at.saturating_duration_since(self.start);
         if wall > self.last_wall {
             let jump = wall - self.last_wall;
@@ -350,36 +411,55 @@ impl Core<'_> {
             }
             self.last_wall = wall;
         }
-        let t = wall.saturating_sub(self.frozen).max(self.last_device);
-        self.last_device = t;
-        t
+        wall.saturating_sub(self.frozen)
     }
 
-    fn now_us(&mut self, at: Instant) -> u32 {
-        micros(self.elapsed(at))
+    fn braked(&self) -> bool {
+        self.cfg.brake_when_disarmed && self.device.state() != LinkState::Armed
     }
 
-    /// Integrates the plant up to `at` with the current outputs, at most
-    /// `max_steps` steps.
-    fn advance(&mut self, at: Instant, max_steps: u64) -> Result<(), PlantError> {
-        let target = self.elapsed(at).as_secs_f64();
-        let duty = self.device.outputs();
+    /// Integrates the plant up to device time `to` in whole steps with the
+    /// outputs held, at most `max_steps` steps, and runs the link watchdog
+    /// at the end of each step (not inside the injected stall, when the
+    /// firmware hangs): it trips at the step where it expires, the outputs
+    /// zero from there, however late this runs. Braked (see
+    /// [`EmulatorConfig::brake_when_disarmed`]) the joints are held still.
+    fn advance(&mut self, to: Duration, max_steps: u64) -> Result<(), EmulatorError> {
         let mut n = 0;
-        if self.cfg.brake_when_disarmed && self.device.state() != LinkState::Armed {
-            self.plant.hold_until(target);
-            return Ok(());
-        }
-        while self.plant.time() + 0.5 * self.plant.step_size() <= target && n < max_steps {
+        while self.plant_time + self.step <= to && n < max_steps {
+            if self.braked() {
+                // Not Armed: no watchdog to run, whole steps at once.
+                let steps = (to - self.plant_time).as_nanos() / self.step.as_nanos().max(1);
+                self.plant_time += self.step * u32::try_from(steps).unwrap_or(u32::MAX);
+                self.plant.hold_until(self.plant_time.as_secs_f64());
+                break;
+            }
+            let duty = self.device.outputs();
             self.plant.step(&duty)?;
+            self.plant_time += self.step;
             n += 1;
+            if self.in_stall {
+                continue;
+            }
+            let at = self.plant_time;
+            let r = self.device.tick(micros(at));
+            if !r.is_empty() {
+                self.note_outputs(at);
+                self.send(r.to_vec(), at)?;
+            }
         }
-        let lag = target - self.plant.time();
+        let lag = to.saturating_sub(self.plant_time).as_secs_f64();
         let mut log = self.shared.log();
         log.plant_steps += n;
         if lag > log.max_plant_lag {
             log.max_plant_lag = lag;
         }
         Ok(())
+    }
+
+    /// Whether the plant has reached device time `at` (within a step).
+    fn caught_up(&self, at: Duration) -> bool {
+        self.plant_time + self.step > at
     }
 
     fn adc(&mut self) -> [u16; JOINTS] {
@@ -395,12 +475,11 @@ impl Core<'_> {
         adc
     }
 
-    fn note_outputs(&mut self, at: Instant) {
+    fn note_outputs(&mut self, at: Duration) {
         let (o, s) = (self.device.outputs(), self.device.state());
         if o != self.last_outputs || s != self.last_state {
             self.last_outputs = o;
             self.last_state = s;
-            let at = self.elapsed(at);
             let mut log = self.shared.log();
             if log.outputs.len() < self.cfg.log_limit {
                 log.outputs.push(OutputChange {
@@ -412,14 +491,13 @@ impl Core<'_> {
         }
     }
 
-    fn send(&mut self, replies: impl IntoIterator<Item = Message>, at: Instant) -> io::Result<()> {
+    fn send(&mut self, replies: impl IntoIterator<Item = Message>, at: Duration) -> io::Result<()> {
         for m in replies {
             if let Body::Fault(f) = m.body {
-                let when = self.elapsed(at);
-                self.shared.log().faults.push((f.code, when));
+                self.shared.log().faults.push((f.code, at));
             }
             let frame = m.encode_frame();
-            let corrupt_now = self.elapsed(at) >= self.cfg.faults.from;
+            let corrupt_now = at >= self.cfg.faults.from;
             let bytes = match &mut self.tx_corrupter {
                 Some(c) if corrupt_now => {
                     self.scratch.clear();
@@ -459,7 +537,7 @@ impl Core<'_> {
         }
     }
 
-    fn flush_due(&mut self, now: Instant) -> io::Result<()> {
+    fn flush_due(&mut self, now: Duration) -> io::Result<()> {
         while let Some((due, _)) = self.tx_queue.front() {
             if *due > now {
                 break;
@@ -472,10 +550,10 @@ impl Core<'_> {
     }
 
     fn handle_frame(&mut self, frame: &[u8]) -> Result<(), EmulatorError> {
-        let at = Instant::now();
+        let at = self.now();
         self.advance(at, u64::MAX)?;
         let adc = self.adc();
-        let us = self.now_us(at);
+        let us = micros(at);
         self.shared.log().frames_in += 1;
         let replies = match Message::decode(frame) {
             Ok(m) => {
@@ -490,12 +568,11 @@ impl Core<'_> {
                         _ => false,
                     });
                     if applied {
-                        let when = self.elapsed(at);
                         let duty = self.device.outputs();
                         let mut log = self.shared.log();
                         if log.applied.len() < self.cfg.log_limit {
                             log.applied.push(AppliedCommand {
-                                at: when,
+                                at,
                                 seq: m.seq,
                                 duty,
                             });
@@ -512,15 +589,16 @@ impl Core<'_> {
         Ok(())
     }
 
-    /// The stall fault: the loop hangs; the plant keeps its outputs until
-    /// the hardware watchdog would reset the chip.
-    fn stall(&mut self, until: Instant) -> Result<(), EmulatorError> {
-        let began = Instant::now();
+    /// The stall fault: the loop hangs until device time `until`; the
+    /// plant keeps its outputs until the hardware watchdog would reset the
+    /// chip.
+    fn stall(&mut self, until: Duration) -> Result<(), EmulatorError> {
+        let began = self.now();
         let reset_at = began + HW_WATCHDOG;
         let mut reset = false;
-        while Instant::now() < until && !self.shared.stop.load(Ordering::SeqCst) {
+        while self.now() < until && !self.shared.stop.load(Ordering::SeqCst) {
             std::thread::sleep(Duration::from_millis(1));
-            let now = Instant::now();
+            let now = self.now();
             if !reset && now >= reset_at {
                 // The chip resets: outputs go to zero at once.
                 self.advance(reset_at, u64::MAX)?;
@@ -532,9 +610,10 @@ impl Core<'_> {
             self.advance(now, u64::MAX)?;
         }
         if reset {
-            let at = Instant::now();
-            let us = self.now_us(at);
-            let r = self.device.raise_fault(us, FaultCode::HW_WATCHDOG_RESET, 0);
+            let at = self.now();
+            let r = self
+                .device
+                .raise_fault(micros(at), FaultCode::HW_WATCHDOG_RESET, 0);
             self.send(r.to_vec(), at)?;
         }
         Ok(())
@@ -554,6 +633,7 @@ fn run(
         (faults.dir.rx() && faults.corrupts_bytes()).then(|| Corrupter::new(&faults, cfg.seed));
     let tx_corrupter = (faults.dir.tx() && faults.corrupts_bytes())
         .then(|| Corrupter::new(&faults, cfg.seed ^ 0x7478_7478_7478_7478));
+    let step = Duration::from_secs_f64(plant.step_size());
     let mut core = Core {
         device: Device::new(cfg.device),
         noise: ChaCha8Rng::seed_from_u64(cfg.seed ^ 0x6E6F_6973_6500_0000),
@@ -561,6 +641,8 @@ fn run(
         shared,
         plant,
         start,
+        step,
+        plant_time: Duration::ZERO,
         master,
         tx_corrupter,
         tx_queue: VecDeque::new(),
@@ -576,22 +658,20 @@ fn run(
     let mut buf = [0u8; 1024];
     let mut rx = Vec::with_capacity(2048);
     let mut stall_pending = faults.stall;
-    let step = Duration::from_secs_f64(core.plant.step_size());
     let result = loop {
         if shared.stop.load(Ordering::SeqCst) {
             break Ok(());
         }
-        let now = Instant::now();
-        let el = core.elapsed(now);
-        if shared.disconnect.load(Ordering::SeqCst) || faults.disconnect.is_some_and(|at| el >= at)
+        let now = core.now();
+        if shared.disconnect.load(Ordering::SeqCst) || faults.disconnect.is_some_and(|at| now >= at)
         {
             break Ok(());
         }
         if let Some((dur, at)) = stall_pending {
-            if el >= at {
+            if now >= at {
                 stall_pending = None;
                 core.in_stall = true;
-                let r = core.stall(start + core.frozen + at + dur);
+                let r = core.stall(at + dur);
                 core.in_stall = false;
                 r?;
                 continue;
@@ -600,11 +680,12 @@ fn run(
         core.flush_due(now)?;
         // Bounded catch-up so that I/O is served even if the plant lags.
         core.advance(now, 200)?;
-        let us = core.now_us(now);
-        let r = core.device.tick(us);
-        if !r.is_empty() {
-            core.note_outputs(now);
-            core.send(r.to_vec(), now)?;
+        if core.caught_up(now) {
+            let r = core.device.tick(micros(now));
+            if !r.is_empty() {
+                core.note_outputs(now);
+                core.send(r.to_vec(), now)?;
+            }
         }
         {
             let mut log = shared.log();
@@ -612,12 +693,16 @@ fn run(
             log.qd = core.plant.qd();
         }
         // Sleep in the read until the next plant step (or the next delayed
-        // frame), at most 1 ms so that the watchdog is checked as often.
-        let mut wait = (start + core.frozen + Duration::from_secs_f64(core.plant.time()) + step)
-            .saturating_duration_since(Instant::now())
-            .min(Duration::from_millis(1));
+        // frame), at most 1 ms; a simulated clock is polled every 1 ms.
+        let to_next = match &core.cfg.clock {
+            _ if !core.caught_up(now) => Duration::ZERO,
+            Clock::Wall => (core.plant_time + step).saturating_sub(core.now()),
+            Clock::Simulated(_) => Duration::from_millis(1),
+        };
+        let mut wait = to_next.min(Duration::from_millis(1));
         if let Some((due, _)) = core.tx_queue.front() {
-            wait = wait.min(due.saturating_duration_since(Instant::now()));
+            let due = *due;
+            wait = wait.min(due.saturating_sub(core.now()));
         }
         let _ = core.master.set_timeout(wait);
         match core.master.read(&mut buf) {
@@ -630,7 +715,7 @@ fn run(
                 let data = buf.get(..n).unwrap_or(&[]);
                 rx.clear();
                 match &mut rx_corrupter {
-                    Some(c) if core.elapsed(Instant::now()) >= faults.from => {
+                    Some(c) if core.now() >= faults.from => {
                         c.apply(data, &mut rx);
                         shared.log().rx_corruption = c.stats();
                     }
@@ -641,9 +726,8 @@ fn run(
                         None => {}
                         Some(Ok(frame)) => core.handle_frame(frame)?,
                         Some(Err(e)) => {
-                            let at = Instant::now();
-                            let us = core.now_us(at);
-                            let r = core.device.on_frame_error(us, &e);
+                            let at = core.now();
+                            let r = core.device.on_frame_error(micros(at), &e);
                             core.shared.log().counters = core.device.counters();
                             core.note_outputs(at);
                             core.send(r.to_vec(), at)?;
@@ -658,7 +742,8 @@ fn run(
     };
     // Closing: outputs to zero (the device is gone), then both fds close.
     core.device = Device::new(core.cfg.device);
-    core.note_outputs(Instant::now());
+    let at = core.now();
+    core.note_outputs(at);
     shared.log().disconnected = true;
     drop(core);
     drop(slave);

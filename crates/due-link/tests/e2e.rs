@@ -17,7 +17,7 @@ use std::time::{Duration, Instant};
 use due_link::calibration::Calibration;
 use due_link::device::DeviceConfig;
 use due_link::drive::{drive, DriveConfig, DriveError, TorqueController, VelocityFilter};
-use due_link::emulator::{Emulator, EmulatorConfig};
+use due_link::emulator::{Clock, Emulator, EmulatorConfig, SimulatedClock};
 use due_link::faults::FaultSpec;
 use due_link::link::{Link, LinkConfig, LinkError, LossReason};
 use due_link::message::FaultCode;
@@ -382,30 +382,55 @@ fn one_percent_corrupted_bytes_never_apply_a_corrupted_command() {
     assert!(checked > 1000, "only {checked} commands got through");
 }
 
+/// The host dies (its port closes, no Disarm is sent) while the device is
+/// Armed with non-zero duties: on the emulator's simulated clock, which
+/// moves only by what the test gives it, every command applies at the
+/// device time it was sent and the outputs go to zero exactly one watchdog
+/// period (50 ms) of device time after the last command, with one
+/// `LINK_WATCHDOG` fault then, whatever the load of the machine.
 #[test]
-#[cfg_attr(
-    debug_assertions,
-    ignore = "real time: the emulated plant keeps up only in a release build"
-)]
-fn killed_host_leaves_zero_output_within_the_watchdog() {
+fn killed_host_leaves_zero_output_after_exactly_the_watchdog_period() {
     let _serial = serial();
-    let emu = emulator("", 2);
+    let clock = SimulatedClock::new();
+    let emu = Emulator::spawn(EmulatorConfig {
+        q0: Q0,
+        seed: 2,
+        clock: Clock::Simulated(clock.clone()),
+        ..EmulatorConfig::default()
+    })
+    .unwrap();
     let mut link = Link::open_path(emu.path(), LinkConfig::default()).unwrap();
-    link.handshake().unwrap();
+    let watchdog = Duration::from_millis(u64::from(link.handshake().unwrap().ack.watchdog_ms));
+    assert_eq!(watchdog, Duration::from_millis(50));
     link.arm().unwrap();
     let duty = [2000, -2000, 1500, -1500, 1000, -1000];
-    let t_end = Instant::now() + Duration::from_millis(300);
-    let mut next = Instant::now();
-    while Instant::now() < t_end {
+    let period = Duration::from_millis(5);
+    let commands = 60;
+    for _ in 0..commands {
         let t = link.exchange(duty).unwrap();
         assert_eq!(t.applied, duty);
-        next += Duration::from_millis(5);
-        std::thread::sleep(next.saturating_duration_since(Instant::now()));
+        clock.advance(period);
     }
-    // The host dies: its port closes, no Disarm is sent.
     link.abandon();
-    std::thread::sleep(Duration::from_millis(200));
+    // 200 ms of device time with no host: the emulator works through it
+    // plant step by plant step (on the wall clock, as fast as it can).
+    clock.advance(Duration::from_millis(200));
+    let deadline = Instant::now() + Duration::from_secs(60);
+    while !emu.with_log(|l| l.faults.iter().any(|(c, _)| *c == FaultCode::LINK_WATCHDOG)) {
+        assert!(
+            Instant::now() < deadline,
+            "no watchdog trip: {:?}",
+            emu.log().faults
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    }
     let log = emu.stop().unwrap();
+    let applied: Vec<Duration> = log.applied.iter().map(|c| c.at).collect();
+    let sent: Vec<Duration> = (0..commands).map(|k| period * k).collect();
+    assert_eq!(
+        applied, sent,
+        "each command applies at the time it was sent"
+    );
     let last = log.applied.last().unwrap();
     assert_eq!(last.duty, duty);
     let zero = log
@@ -413,21 +438,14 @@ fn killed_host_leaves_zero_output_within_the_watchdog() {
         .iter()
         .find(|c| c.at > last.at && c.outputs == [0; JOINTS])
         .unwrap();
-    let took = zero.at - last.at;
-    eprintln!(
-        "outputs zero {:.3} ms after the last command",
-        took.as_secs_f64() * 1e3
-    );
-    // The watchdog trips at the first check at or after 50 ms; the emulator
-    // checks every plant step (0.1 ms), so one millisecond would do on an
-    // idle machine (measured 50.0-50.1 ms); allow a few more for the
-    // emulator thread's own scheduling on a busy one.
-    assert!(took >= Duration::from_millis(50), "{took:?}");
-    assert!(took <= Duration::from_millis(54), "{took:?}");
-    assert!(log
+    assert_eq!(zero.at - last.at, watchdog, "outputs zero {:?}", zero.at);
+    let trips: Vec<Duration> = log
         .faults
         .iter()
-        .any(|(c, at)| *c == FaultCode::LINK_WATCHDOG && *at == zero.at));
+        .filter(|(c, _)| *c == FaultCode::LINK_WATCHDOG)
+        .map(|(_, at)| *at)
+        .collect();
+    assert_eq!(trips, [zero.at]);
 }
 
 #[test]
