@@ -17,7 +17,7 @@ use osmc::{Joints, Reference, State, StepOutput};
 /// `cooparm drive`.
 pub fn run(
     port: &str,
-    controller: &str,
+    kind: ControllerKind,
     config: Option<&Path>,
     out: Option<&Path>,
     rate: f64,
@@ -31,11 +31,6 @@ pub fn run(
     let config = match config_file {
         Some(p) => Config::load(p)?,
         None => Config::default(),
-    };
-    let kind = match controller {
-        "osmc" => ControllerKind::Osmc,
-        "sdre" => ControllerKind::Sdre,
-        other => bail!("--controller must be 'osmc' or 'sdre' (got '{other}')"),
     };
     let rate_check = DriveConfig {
         rate_hz: rate,

@@ -7,7 +7,7 @@ use anyhow::{bail, Context};
 use dlcc::output_file::Input;
 use dlcc::scenario::{ControllerKind, Scenario};
 use dlcc::search::SearchResult;
-use dlcc::simulate::Timing;
+use dlcc::simulate::TimingKind;
 use dlcc::{Config, DlccError, McapRecorder};
 
 /// Rate (Hz) of the time series of the final DLCC trials in the recording
@@ -100,50 +100,21 @@ pub fn config(print: bool, check: Option<&Path>) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Which timing model `--timing` names (default: the configuration's first).
-fn pick_timing(scenario: &Scenario, name: Option<&str>) -> anyhow::Result<Timing> {
-    let all = [
-        Timing::Continuous {
-            gain_period: dlcc::scenario::GAIN_PERIOD,
-            jacobian_period: dlcc::scenario::JACOBIAN_PERIOD,
-        },
-        Timing::Sampled {
-            rate: scenario.config.simulation.control_rate,
-        },
-    ];
-    match name {
-        None => scenario
-            .timings()
-            .first()
-            .copied()
-            .context("no timing model configured"),
-        Some(n) => all
-            .into_iter()
-            .find(|t| t.name() == n)
-            .with_context(|| format!("--timing must be 'continuous' or 'sampled' (got '{n}')")),
-    }
-}
-
 /// `cooparm simulate`.
 pub fn simulate(
-    controller: &str,
+    kind: ControllerKind,
     payload: Option<f64>,
-    timing: Option<&str>,
+    timing: Option<TimingKind>,
     config_file: Option<&Path>,
     out: Option<&Path>,
 ) -> anyhow::Result<()> {
     let config = load_config(config_file)?;
-    let kind = match controller {
-        "osmc" => ControllerKind::Osmc,
-        "sdre" => ControllerKind::Sdre,
-        other => bail!("--controller must be 'osmc' or 'sdre' (got '{other}')"),
-    };
     let mass = payload.unwrap_or(config.payload.mass);
     if !(mass.is_finite() && mass >= 0.0) {
         bail!("--payload must be a mass in kg >= 0 (got {mass})");
     }
     let scenario = Scenario::new(&config)?;
-    let timing = pick_timing(&scenario, timing)?;
+    let timing = scenario.timing(timing);
     let out = output(out, &config);
     let cancel = crate::signals::install()?;
     // Open the file before simulating: an unwritable path fails at once.

@@ -7,6 +7,10 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
+use dlcc::scenario::ControllerKind;
+use dlcc::simulate::TimingKind;
+
+use named_arg::named;
 
 /// `println!` that ends the program quietly when stdout is closed (e.g. piped
 /// into `head`) instead of panicking on the broken pipe.
@@ -26,6 +30,7 @@ mod drive_cli;
 mod experiment;
 mod info;
 mod link_cli;
+mod named_arg;
 mod signals;
 
 /// Optimal sliding mode control (OSMC-SDRE) of cooperative robot arms.
@@ -50,16 +55,15 @@ enum Command {
     /// One closed-loop simulation along the configured path; prints a summary
     /// and records every step to MCAP.
     Simulate {
-        /// "osmc" or "sdre".
-        #[arg(long, default_value = "osmc")]
-        controller: String,
+        /// The controller.
+        #[arg(long, default_value = "osmc", value_parser = named::<ControllerKind>())]
+        controller: ControllerKind,
         /// Payload mass in kg (default: the configuration's payload.mass).
         #[arg(long)]
         payload: Option<f64>,
-        /// "continuous" (controller at every plant step) or "sampled" (zero-order
-        /// hold at simulation.control_rate); default: the configuration's first.
-        #[arg(long)]
-        timing: Option<String>,
+        /// The timing model (default: the configuration's first).
+        #[arg(long, value_parser = named::<TimingKind>())]
+        timing: Option<TimingKind>,
         /// A TOML configuration (`cooparm config --print` writes the defaults).
         #[arg(long)]
         config: Option<PathBuf>,
@@ -105,10 +109,10 @@ enum Command {
         /// Serial port path, or "auto" to find the Due by USB VID:PID 2341:003E.
         #[arg(long, default_value = "auto")]
         port: String,
-        /// "osmc" or "sdre" (with Table IV's weights the SDRE loop is unstable at
+        /// The controller (with Table IV's weights the SDRE loop is unstable at
         /// any rate a serial link can run: docs/scenario.md).
-        #[arg(long, default_value = "osmc")]
-        controller: String,
+        #[arg(long, default_value = "osmc", value_parser = named::<ControllerKind>())]
+        controller: ControllerKind,
         /// Loop rate (Hz), at most 1000.
         #[arg(long, default_value_t = 200.0)]
         rate: f64,
@@ -142,9 +146,9 @@ fn main() -> ExitCode {
             config,
             out,
         } => experiment::simulate(
-            &controller,
+            controller,
             payload,
-            timing.as_deref(),
+            timing,
             config.as_deref(),
             out.as_deref(),
         ),
@@ -166,7 +170,7 @@ fn main() -> ExitCode {
             out,
         } => drive_cli::run(
             &port,
-            &controller,
+            controller,
             config.as_deref(),
             out.as_deref(),
             rate,

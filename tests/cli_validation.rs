@@ -109,3 +109,59 @@ fn emulate_prints_the_device_state_as_it_runs() {
     let e = stderr(&o);
     assert!(e.contains("status: Disconnected"), "{e}");
 }
+
+/// A bad name gets the message of the enumeration's own parser (the one the
+/// configuration file and the Python binding use), listing every accepted
+/// name, and the help lists the same names.
+#[test]
+fn a_bad_name_gives_the_enumerations_own_message() {
+    use dlcc::names::Named;
+    use dlcc::scenario::ControllerKind;
+    use dlcc::simulate::TimingKind;
+
+    fn refused<T: Named>(args: &[&str], bad: &str) {
+        let own = T::from_name(bad).expect_err("a bad name").to_string();
+        let o = cooparm(args);
+        assert!(!o.status.success(), "{args:?} accepted");
+        assert!(stderr(&o).contains(&own), "'{own}' not in {}", stderr(&o));
+        for name in T::NAMES {
+            assert!(own.contains(&format!("'{name}'")), "{own}");
+        }
+    }
+    refused::<ControllerKind>(&["simulate", "--controller", "pid"], "pid");
+    refused::<ControllerKind>(&["drive", "--controller", "PID"], "PID");
+    refused::<TimingKind>(&["simulate", "--timing", "hourly"], "hourly");
+
+    let help = String::from_utf8_lossy(&cooparm(&["simulate", "--help"]).stdout).into_owned();
+    for name in ControllerKind::NAMES.iter().chain(TimingKind::NAMES) {
+        assert!(help.contains(&format!("- {name}:")), "{name} not in {help}");
+    }
+
+    // In a configuration file: the message of the key's enumeration.
+    let d = temp_dir("names");
+    let file = d.join("bad-name.toml");
+    std::fs::write(&file, "[simulation]\ncontrol = \"hourly\"\n").expect("write");
+    let own = dlcc::config::ControlTiming::from_name("hourly")
+        .expect_err("a bad name")
+        .to_string();
+    let o = cooparm(&["config", "--check", file.to_str().expect("path")]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains(&own), "'{own}' not in {}", stderr(&o));
+    std::fs::remove_dir_all(&d).ok();
+}
+
+/// The README's command table spells the names of `--controller` and
+/// `--timing` as the CLI accepts them.
+#[test]
+fn the_readme_lists_the_accepted_names() {
+    use dlcc::scenario::ControllerKind;
+    use dlcc::simulate::TimingKind;
+    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md"))
+        .expect("README.md");
+    for synopsis in [
+        format!("--controller {}", ControllerKind::NAMES.join("\\|")),
+        format!("--timing {}", TimingKind::NAMES.join("\\|")),
+    ] {
+        assert!(readme.contains(&synopsis), "README lacks '{synopsis}'");
+    }
+}

@@ -1,8 +1,9 @@
 //! The scenario of the paper (crate `dlcc`): configuration, one simulation,
 //! the DLCC search, the physical limit. Long calls release the GIL.
 
-use ::dlcc::scenario::{ControllerKind, Scenario, GAIN_PERIOD, JACOBIAN_PERIOD};
-use ::dlcc::simulate::{Outcome, Timing};
+use ::dlcc::names::Named;
+use ::dlcc::scenario::{ControllerKind, Scenario};
+use ::dlcc::simulate::{Outcome, TimingKind};
 use ::dlcc::{Config, StepRecord};
 use numpy::ndarray::{Array1, Array2, Array3};
 use numpy::IntoPyArray;
@@ -77,41 +78,10 @@ pub(crate) fn config_json(
     })
 }
 
-fn kind(name: &str) -> PyResult<ControllerKind> {
-    match name {
-        "osmc" => Ok(ControllerKind::Osmc),
-        "sdre" => Ok(ControllerKind::Sdre),
-        other => Err(err(
-            Kind::InvalidInput,
-            format!("controller must be 'osmc' or 'sdre' (got '{other}')"),
-        )),
-    }
-}
-
-/// As the CLI's `--timing`: by name, or the configuration's first.
-fn timing(scenario: &Scenario, name: Option<&str>) -> PyResult<Timing> {
-    let all = [
-        Timing::Continuous {
-            gain_period: GAIN_PERIOD,
-            jacobian_period: JACOBIAN_PERIOD,
-        },
-        Timing::Sampled {
-            rate: scenario.config.simulation.control_rate,
-        },
-    ];
-    match name {
-        None => scenario
-            .timings()
-            .first()
-            .copied()
-            .ok_or_else(|| err(Kind::Config, "no timing model configured")),
-        Some(n) => all.into_iter().find(|t| t.name() == n).ok_or_else(|| {
-            err(
-                Kind::InvalidInput,
-                format!("timing must be 'continuous' or 'sampled' (got '{n}')"),
-            )
-        }),
-    }
+/// A name of a `dlcc` enumeration (`controller="osmc"`), parsed as the CLI
+/// and the configuration file parse it.
+fn named<T: Named>(name: &str) -> PyResult<T> {
+    T::from_name(name).map_err(|e| err(Kind::InvalidInput, e.to_string()))
 }
 
 /// Per-step records as arrays (`t` (N,), joints (N, 6), arms (N, 2, ...)).
@@ -198,7 +168,8 @@ pub(crate) fn simulate<'py>(
     timing_name: Option<&str>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let config = config(toml, json, path)?;
-    let kind = kind(controller)?;
+    let kind: ControllerKind = named(controller)?;
+    let timing_kind: Option<TimingKind> = timing_name.map(named).transpose()?;
     let mass = payload.unwrap_or(config.payload.mass);
     if !(mass.is_finite() && mass >= 0.0) {
         return Err(err(
@@ -208,7 +179,7 @@ pub(crate) fn simulate<'py>(
     }
     let (scenario, timing, result) = py.detach(|| -> PyResult<_> {
         let scenario = Scenario::new(&config).map_err(dlcc_err)?;
-        let t = timing(&scenario, timing_name)?;
+        let t = scenario.timing(timing_kind);
         let o = scenario
             .simulate(kind, t, mass, true, None)
             .map_err(dlcc_err)?;

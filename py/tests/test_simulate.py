@@ -170,3 +170,34 @@ def test_read_mcap_rejects_a_corrupt_file(tmp_path):
     bad.write_bytes(b"\x89MCAP0\r\n" + b"\x00" * 64)
     with pytest.raises(Exception):
         cooparm.read_mcap(bad)
+
+
+def test_a_bad_name_gives_one_message_everywhere(tmp_path):
+    """``controller=``, ``timing=`` and the configuration's named keys are read
+    by the one parser in dlcc: Python, the CLI and a TOML file refuse a bad
+    name with the same message, listing the same accepted names."""
+    cases = [
+        (dict(controller="pid"), ["simulate", "--controller", "pid"],
+         "controller must be one of 'osmc', 'sdre' (got 'pid')"),
+        (dict(timing="hourly"), ["simulate", "--timing", "hourly"],
+         "timing must be one of 'continuous', 'sampled' (got 'hourly')"),
+    ]
+    for kwargs, args, message in cases:
+        with pytest.raises(cooparm.InvalidInputError) as e:
+            cooparm.simulate(**kwargs)
+        assert str(e.value) == message
+        p = subprocess.run([str(cli()), *args], capture_output=True, text=True, timeout=60)
+        assert p.returncode != 0 and message in p.stderr, p.stderr
+
+    message = "torque criterion must be one of 'clip', 'envelope', 'saturation_time' (got 'max')"
+    with pytest.raises(cooparm.ConfigError) as e:
+        cooparm.simulate({"dlcc": {"torque_criterion": "max"}})
+    assert message in str(e.value)
+    bad = tmp_path / "bad.toml"
+    bad.write_text('[dlcc]\ntorque_criterion = "max"\n')
+    with pytest.raises(cooparm.ConfigError) as e:
+        cooparm.dlcc(bad)
+    assert message in str(e.value)
+    p = subprocess.run([str(cli()), "config", "--check", str(bad)], capture_output=True,
+                       text=True, timeout=60)
+    assert p.returncode != 0 and message in p.stderr, p.stderr

@@ -10,7 +10,8 @@
 //! | module | job |
 //! |---|---|
 //! | [`path`] | task-space paths of the payload (Z path, line, waypoints) with a quintic time law, and the joint references `x_des` by closed-form IK |
-//! | [`config`] | the TOML configuration with every default visible, validated at the door |
+//! | [`config`] | the TOML configuration with every default visible, validated at the door; its commented template generated from the same definitions |
+//! | [`names`] | enumerations chosen by name (`named_enum!`): one parsing rule and error for the file, the CLI and Python |
 //! | [`record`] | per-step and per-trial records: states, references, torques and clipping, sliding variables, `E(t)` of eq (59), load shares |
 //! | [`drive`] | the path over the serial drive loop: the homing + path adaptor of `cooparm drive`, its rate-dependent settings, an ideal-timing model of the loop |
 //! | [`mcap_out`] | the MCAP recording (JSON channels for Foxglove, `foxglove.JointStates` for its 3D panel), written atomically |
@@ -27,6 +28,7 @@ pub mod error;
 mod fixed_len;
 pub mod limits;
 pub mod mcap_out;
+pub mod names;
 pub mod output_file;
 pub mod path;
 pub mod physical_limit;

@@ -8,7 +8,7 @@
 //! the README.
 
 /// Largest configuration file read (bytes). The full commented default
-/// configuration is about 10 KiB.
+/// configuration is about a hundredth of it.
 pub const MAX_CONFIG_BYTES: u64 = 1 << 20;
 
 /// Largest number of plant integration steps in one run (path duration plus

@@ -82,16 +82,17 @@ fn quintic(tau: f64) -> (f64, f64, f64) {
     )
 }
 
-/// How the Z path's total time is split between its three strokes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum TimeSplit {
-    /// Each stroke's time in proportion to its length: the same peak speed
-    /// (`1.875 L / T`) on every stroke.
-    #[default]
-    EqualSpeed,
-    /// A third of the time for each stroke.
-    EqualTime,
+crate::named_enum! {
+    /// How the Z path's total time is split between its three strokes.
+    #[derive(Default)]
+    pub enum TimeSplit: "time split" {
+        /// Each stroke's time in proportion to its length: the same peak speed
+        /// (`1.875 L / T`) on every stroke.
+        #[default]
+        EqualSpeed = "equal_speed",
+        /// A third of the time for each stroke.
+        EqualTime = "equal_time",
+    }
 }
 
 /// The Latin Z of section 4.2, for the payload centre (world frame).

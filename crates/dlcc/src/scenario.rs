@@ -19,24 +19,16 @@ use crate::physical_limit::{physical_limit, PhysicalLimit};
 use crate::plant::{Deviations, Plant};
 use crate::record::TrialRecord;
 use crate::search::{search, SearchGrid, SearchResult};
-use crate::simulate::{simulate, Outcome, SimSettings, StopRule, Timing, TorqueRule};
+use crate::simulate::{simulate, Outcome, SimSettings, StopRule, Timing, TimingKind, TorqueRule};
 
-/// The two controllers.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ControllerKind {
-    /// Optimal sliding mode control.
-    Osmc,
-    /// The SDRE baseline.
-    Sdre,
-}
-
-impl ControllerKind {
-    /// "osmc" or "sdre".
-    pub fn name(&self) -> &'static str {
-        match self {
-            ControllerKind::Osmc => "osmc",
-            ControllerKind::Sdre => "sdre",
-        }
+crate::named_enum! {
+    /// The two controllers: `--controller` of the CLI, `controller=` of the
+    /// Python binding.
+    pub enum ControllerKind: "controller" {
+        /// Optimal sliding mode control.
+        Osmc = "osmc",
+        /// The SDRE baseline.
+        Sdre = "sdre",
     }
 }
 
@@ -177,18 +169,29 @@ impl Scenario {
 
     /// The timing models the configuration asks for.
     pub fn timings(&self) -> Vec<Timing> {
-        let s = &self.config.simulation;
-        let continuous = Timing::Continuous {
-            gain_period: GAIN_PERIOD,
-            jacobian_period: JACOBIAN_PERIOD,
+        let kinds: &[TimingKind] = match self.config.simulation.control {
+            ControlTiming::Continuous => &[TimingKind::Continuous],
+            ControlTiming::Sampled => &[TimingKind::Sampled],
+            ControlTiming::Both => &[TimingKind::Continuous, TimingKind::Sampled],
         };
-        let sampled = Timing::Sampled {
-            rate: s.control_rate,
+        kinds.iter().map(|k| self.timing(Some(*k))).collect()
+    }
+
+    /// The timing model `kind` with this scenario's periods and rate; `None`:
+    /// the first the configuration asks for.
+    pub fn timing(&self, kind: Option<TimingKind>) -> Timing {
+        let first = match self.config.simulation.control {
+            ControlTiming::Sampled => TimingKind::Sampled,
+            ControlTiming::Continuous | ControlTiming::Both => TimingKind::Continuous,
         };
-        match s.control {
-            ControlTiming::Continuous => vec![continuous],
-            ControlTiming::Sampled => vec![sampled],
-            ControlTiming::Both => vec![continuous, sampled],
+        match kind.unwrap_or(first) {
+            TimingKind::Continuous => Timing::Continuous {
+                gain_period: GAIN_PERIOD,
+                jacobian_period: JACOBIAN_PERIOD,
+            },
+            TimingKind::Sampled => Timing::Sampled {
+                rate: self.config.simulation.control_rate,
+            },
         }
     }
 

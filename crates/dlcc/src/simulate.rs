@@ -48,13 +48,30 @@ pub enum Timing {
     },
 }
 
+crate::named_enum! {
+    /// Which timing model (a [`Timing`] without its periods): `--timing` of
+    /// the CLI, `timing=` of the Python binding.
+    pub enum TimingKind: "timing" {
+        /// The controller at every plant evaluation (the idealised
+        /// continuous loop).
+        Continuous = "continuous",
+        /// A zero-order hold at `simulation.control_rate`.
+        Sampled = "sampled",
+    }
+}
+
 impl Timing {
+    /// Which model this is.
+    pub fn kind(&self) -> TimingKind {
+        match self {
+            Timing::Continuous { .. } => TimingKind::Continuous,
+            Timing::Sampled { .. } => TimingKind::Sampled,
+        }
+    }
+
     /// Short name for tables and records.
     pub fn name(&self) -> &'static str {
-        match self {
-            Timing::Continuous { .. } => "continuous",
-            Timing::Sampled { .. } => "sampled",
-        }
+        self.kind().name()
     }
 }
 

@@ -1,0 +1,446 @@
+//! The configuration's sections and keys: for each key its doc comment (what
+//! the template prints above it), its type, its default and its ranges
+//! (checked by `Config::validate`, printed by the template), in one place.
+//!
+//! Docs say what a key means and why its default is what it is; its value
+//! and range are printed from the definition, never restated by hand.
+
+use scout_dyn::SCOUT_END_EFFECTORS;
+
+use super::range::{
+    AtMost, Between, Each, Finite, Fraction, List, Names, NonNegative, Positive, RigidBodyInertia,
+    WholeFraction,
+};
+use super::schema::section;
+use crate::path::TimeSplit;
+use crate::scenario::GAIN_PERIOD;
+use crate::{fixed_len, named_enum};
+
+section! {
+    /// The whole configuration, one field per TOML section.
+    pub struct Config {}
+    sections {
+        /// `[robot]`: the robot model.
+        robot: RobotConfig;
+        /// `[path]`: the task.
+        path: PathConfig;
+        /// `[payload]`: the carried load.
+        payload: PayloadConfig;
+        /// `[controller]`: weights and OSMC settings.
+        controller: ControllerConfig;
+        /// `[uncertainty]`: how the simulated plant deviates from the nominal model.
+        uncertainty: UncertaintyConfig;
+        /// `[simulation]`: integration and control timing.
+        simulation: SimulationConfig;
+        /// `[dlcc]`: the load capacity search of Fig. 8.
+        dlcc: DlccConfig;
+        /// `[output]`: the recording.
+        output: OutputConfig;
+    }
+}
+
+section! {
+    /// `[robot]`: the robot model.
+    pub struct RobotConfig {
+        /// A URDF file to use instead of the embedded Scout (relative paths are
+        /// taken from the working directory). Unset: the embedded Scout of
+        /// Tables I-III with the friction of `docs/scenario.md`.
+        #[serde(skip_serializing_if = "Option::is_none")]
+        urdf: Option<String> = None;
+        /// End-effector links, right arm then left arm (eq 53); the default is
+        /// the Scout's.
+        end_effectors: Vec<String> = SCOUT_END_EFFECTORS.iter().map(|s| s.to_string()).collect(),
+            range Names { len: 2, what: "link names (right, left)" };
+    }
+}
+
+named_enum! {
+    /// Which path the payload follows.
+    #[derive(Default)]
+    pub enum PathKind: "path kind" {
+        /// The Z path of section 4.2 (`[path.z]`).
+        #[default]
+        Z = "z",
+        /// One straight stroke (`[path.line]`).
+        Line = "line",
+        /// The user's rest points (`[path.waypoints]`).
+        Waypoints = "waypoints",
+    }
+}
+
+named_enum! {
+    /// The inverse-kinematics elbow branch (see `scout_dyn::Elbow`).
+    #[derive(Default)]
+    pub enum ElbowBranch: "elbow branch" {
+        /// `theta3 <= 0`: the branch that is inside the joint limits at the
+        /// paper's start point.
+        #[default]
+        Down = "down",
+        /// `theta3 >= 0`.
+        Up = "up",
+    }
+}
+
+named_enum! {
+    /// In which frame `[path.z] start` is given.
+    #[derive(Default)]
+    pub enum StartFrame: "start frame" {
+        /// The right end effector, in the right arm's base frame (the frame in
+        /// which the paper's IK works, section 4.1).
+        #[default]
+        RightArm = "right_arm",
+        /// The right end effector, in the world (robot base) frame.
+        RightWorld = "right_world",
+        /// The payload centre, in the world frame.
+        Object = "object",
+    }
+}
+
+section! {
+    /// `[path]`: the task.
+    pub struct PathConfig {
+        /// The path of the payload centre; the default is section 4.2's Z.
+        kind: PathKind = PathKind::Z;
+        /// IK branch of both arms; the default is the one inside the joint
+        /// limits at the paper's start point (`docs/scenario.md`).
+        elbow: ElbowBranch = ElbowBranch::Down;
+        /// Where each end effector holds the payload relative to its centre
+        /// (world axes, m), right then left. By default the left gripper is
+        /// the mirror image of the right one across the robot's y = 0 plane
+        /// (`docs/scenario.md`, "The Z path").
+        #[serde(deserialize_with = "fixed_len::rows")]
+        grip_offsets: [[f64; 3]; 2] = [[0.0, -0.15, 0.0], [0.0, 0.15, 0.0]], range Finite;
+    }
+    sections {
+        /// `[path.z]`.
+        z: ZConfig;
+        /// `[path.line]`.
+        line: LineConfig;
+        /// `[path.waypoints]`.
+        waypoints: WaypointsConfig;
+    }
+}
+
+section! {
+    /// `[path.z]`: the Latin Z of section 4.2 (`dlcc::ZPath`).
+    pub struct ZConfig {
+        /// The start point (m), in `start_frame`; the default is the paper's
+        /// initial point.
+        #[serde(deserialize_with = "fixed_len::vector")]
+        start: [f64; 3] = [0.05, -0.05, 0.3], range Finite;
+        /// The frame of `start`.
+        start_frame: StartFrame = StartFrame::RightArm;
+        /// Direction of the top and bottom strokes (world). The default,
+        /// forward, puts the Z in the vertical x-z plane, where the two arms
+        /// move as mirror images.
+        #[serde(deserialize_with = "fixed_len::vector")]
+        across: [f64; 3] = [1.0, 0.0, 0.0], range Finite;
+        /// Direction from the top to the bottom stroke (world), not parallel
+        /// to `across`.
+        #[serde(deserialize_with = "fixed_len::vector")]
+        down: [f64; 3] = [0.0, 0.0, -1.0], range Finite;
+        /// Length of the top and bottom strokes (m).
+        width: f64 = 0.1, range Positive;
+        /// Drop from the top to the bottom stroke (m).
+        height: f64 = 0.1, range Positive;
+        /// Total time (s); the default is the paper's run time.
+        duration: f64 = 6.0, range Positive;
+        /// How the time is split between the three strokes.
+        time_split: TimeSplit = TimeSplit::EqualSpeed;
+    }
+}
+
+section! {
+    /// `[path.line]`: one stroke of the payload centre (world, m).
+    pub struct LineConfig {
+        /// Start (world, m); the default is the Z path's first corner.
+        #[serde(deserialize_with = "fixed_len::vector")]
+        start: [f64; 3] = [0.05, 0.0, 0.3], range Finite;
+        /// End (world, m); the default is the Z path's last corner.
+        #[serde(deserialize_with = "fixed_len::vector")]
+        end: [f64; 3] = [0.15, 0.0, 0.2], range Finite;
+        /// Duration (s).
+        duration: f64 = 3.0, range Positive;
+    }
+}
+
+section! {
+    /// `[path.waypoints]`: rest points of the payload centre and stroke times.
+    pub struct WaypointsConfig {
+        /// The points the payload centre rests at, in order (world, m); the
+        /// default is the Z path's four corners.
+        #[serde(deserialize_with = "fixed_len::points")]
+        points: Vec<[f64; 3]> = vec![
+            [0.05, 0.0, 0.3],
+            [0.15, 0.0, 0.3],
+            [0.05, 0.0, 0.2],
+            [0.15, 0.0, 0.2],
+        ];
+        /// The duration of each stroke from one point to the next (s).
+        durations: Vec<f64> = vec![2.0, 2.0, 2.0];
+    }
+}
+
+section! {
+    /// `[payload]`: the carried load.
+    pub struct PayloadConfig {
+        /// Payload mass for `cooparm simulate` (kg); the default is one of the
+        /// paper's 100 g blocks.
+        mass: f64 = 0.1, range NonNegative;
+        /// Rotational inertia about the payload's centre, world axes (kg m^2),
+        /// row by row; the default is the paper's point load ("spot load",
+        /// section 4.2).
+        #[serde(deserialize_with = "fixed_len::rows")]
+        inertia: [[f64; 3]; 3] = [[0.0; 3]; 3], range RigidBodyInertia;
+    }
+}
+
+named_enum! {
+    /// Which controllers to run.
+    #[derive(Default)]
+    pub enum Which: "controller choice" {
+        /// OSMC only.
+        Osmc = "osmc",
+        /// The SDRE baseline only.
+        Sdre = "sdre",
+        /// Both (the paper's comparison, Fig. 10).
+        #[default]
+        Both = "both",
+    }
+}
+
+named_enum! {
+    /// Where the Riccati gain comes from (plain data for `osmc::GainSource`).
+    #[derive(Default)]
+    pub enum GainChoice: "gain source" {
+        /// Solve the SDRE every step.
+        #[default]
+        Exact = "exact",
+        /// Power series approximation, eqs (32)-(38), `psa_order` terms.
+        Psa = "psa",
+        /// The first step's gain, held.
+        Frozen = "frozen",
+    }
+}
+
+named_enum! {
+    /// OSMC sliding-surface gain (plain data for `osmc::Horizon`).
+    #[derive(Default)]
+    pub enum HorizonChoice: "horizon" {
+        /// Finite-horizon SDDRE gain, eqs (8)-(12).
+        #[default]
+        Finite = "finite",
+        /// Steady-state gain, eq (6).
+        Steady = "steady",
+    }
+}
+
+named_enum! {
+    /// Switching function of eq (15) (plain data for `osmc::Switching`).
+    #[derive(Default)]
+    pub enum SwitchingChoice: "switching" {
+        /// `sat(s / phi)` with a fixed `phi`.
+        Saturation = "saturation",
+        /// `sat(s / phi)` with `phi = K_corr / lambda` (a boundary layer of
+        /// bandwidth `lambda`, Slotine's balance condition).
+        #[default]
+        BoundaryLayer = "boundary_layer",
+        /// `sgn(s)` as printed.
+        Sign = "sign",
+    }
+}
+
+section! {
+    /// `[controller]`: weights and OSMC settings; the defaults are the
+    /// paper's (Table IV) where it gives them.
+    pub struct ControllerConfig {
+        /// Which controllers `cooparm dlcc` compares.
+        which: Which = Which::Both;
+        /// Diagonal of R (Table IV).
+        r: Vec<f64> = vec![0.01; 6], range List { len: 6, each: Each::Positive };
+        /// Diagonal of Q (Table IV).
+        q: Vec<f64> = vec![100.0; 12], range List { len: 12, each: Each::NonNegative };
+        /// Diagonal of the right arm's load-distribution weight Qbar_r
+        /// (Table IV).
+        qbar_right: Vec<f64> = vec![1.0; 3], range List { len: 3, each: Each::Positive };
+        /// Diagonal of the left arm's Qbar_l (Table IV).
+        qbar_left: Vec<f64> = vec![1.0; 3], range List { len: 3, each: Each::Positive };
+        /// Where the Riccati gain comes from.
+        gain: GainChoice = GainChoice::Exact;
+        /// Terms of the power series when `gain = "psa"`.
+        psa_order: usize = 8, range Between(1, 32);
+        /// OSMC's sliding-surface gain.
+        horizon: HorizonChoice = HorizonChoice::Finite;
+        /// OSMC finite horizon t_f (s). Unset: the path's duration (the task's
+        /// end, the paper's 6 s). After t_f (in `simulation.extra_time`, or
+        /// when set shorter than the path) OSMC holds the steady-state gain of
+        /// eq (6).
+        #[serde(skip_serializing_if = "Option::is_none")]
+        final_time: Option<f64> = None, range Positive;
+        /// OSMC final weight F = final_weight I12 (eq 4); the default makes
+        /// F = Q.
+        final_weight: f64 = 100.0, range NonNegative;
+        /// OSMC's switching function.
+        switching: SwitchingChoice = SwitchingChoice::BoundaryLayer;
+        /// Boundary-layer half-width phi of sat(s / phi) for `switching =
+        /// "saturation"`.
+        phi: f64 = 0.05, range Positive;
+        /// Boundary-layer bandwidth lambda (rad/s) for `switching =
+        /// "boundary_layer"`. The default gives `lambda T = 0.5` at the 1 kHz
+        /// control rate, a well-damped sampled loop (the sliding variable
+        /// loses half its error per period) with room for the plant's 10 %
+        /// mass error.
+        lambda: f64 = 500.0, range Positive;
+        /// Reaching rates eta of eq (23).
+        eta: Vec<f64> = vec![0.1; 6], range List { len: 6, each: Each::Positive };
+    }
+    sections {
+        /// `[controller.bounds]`.
+        bounds: BoundsConfig;
+    }
+}
+
+section! {
+    /// `[controller.bounds]`: the deviation bounds behind F and D of eqs
+    /// (18)-(21), as the controller assumes them.
+    pub struct BoundsConfig {
+        /// Relative bound on link masses and inertias.
+        inertia: f64 = 0.1, range Fraction { from: 0.0 };
+        /// Relative bound on friction coefficients.
+        friction: f64 = 0.2, range Fraction { from: 0.0 };
+        /// Relative bound on the payload mass.
+        payload: f64 = 0.1, range Fraction { from: 0.0 };
+        /// Unmodelled torque per joint (N m); the default is about 1 % of
+        /// stall torque.
+        disturbance: Vec<f64> = vec![0.01; 6], range List { len: 6, each: Each::NonNegative };
+    }
+}
+
+section! {
+    /// `[uncertainty]`: the simulated plant ("actual system", Fig. 5) relative
+    /// to the controllers' nominal model. Each value is a relative deviation
+    /// applied to every link (`mass_plant = (1 + mass) mass_nominal`).
+    pub struct UncertaintyConfig {
+        /// Link masses. The real arm carries screws, cables and servo horns
+        /// that Table I's three-digit masses leave out: the default is at the
+        /// edge of the controller's `controller.bounds.inertia`, in the
+        /// direction that costs torque.
+        mass: f64 = 0.1, range Fraction { from: -0.9 };
+        /// Link rotational inertias; by default as the masses.
+        inertia: f64 = 0.1, range Fraction { from: -0.9 };
+        /// Friction coefficients of eq (41). Friction values are our
+        /// assumption (`docs/scenario.md`), so the default is the widest
+        /// deviation the controller's `controller.bounds.friction` covers.
+        friction: f64 = 0.2, range Fraction { from: -1.0 };
+        /// The payload as the plant sees it; by default exact: the blocks are
+        /// weighed.
+        payload: f64 = 0.0, range Fraction { from: -0.9 };
+    }
+}
+
+named_enum! {
+    /// The timing of the control loop.
+    #[derive(Default)]
+    pub enum ControlTiming: "control timing" {
+        /// The controller at every plant step (the idealised continuous loop of
+        /// an ODE simulation).
+        Continuous = "continuous",
+        /// Zero-order hold at `control_rate`.
+        Sampled = "sampled",
+        /// Both, one after the other (the DLCC table covers both).
+        #[default]
+        Both = "both",
+    }
+}
+
+section! {
+    /// `[simulation]`: integration and control timing.
+    pub struct SimulationConfig {
+        /// Plant step of the sampled loop (s), classical RK4 between the
+        /// zero-order-hold samples. The default is four steps per 1 kHz
+        /// period; halving it changes the result by less than 1 %
+        /// (tests/simulation.rs).
+        plant_step: f64 = 2.5e-4, range Positive, AtMost(0.01, "s");
+        /// Plant step of the continuous loop (s), the L-stable Rosenbrock
+        /// method ROS2 with the controller at every stage. ROS2 needs no step
+        /// below the SDRE's 1e5 rad/s poles; halving the default changes the
+        /// result by less than 1 %.
+        continuous_step: f64 = 2.5e-4,
+            range Positive, WholeFraction { of: GAIN_PERIOD, what: "gain period" };
+        /// Which timing models run.
+        control: ControlTiming = ControlTiming::Both;
+        /// Rate of the sampled controller (Hz); the default is what the real
+        /// robot's loop can run.
+        control_rate: f64 = 1000.0, range Positive;
+        /// Time simulated after the path's end, holding its last point (s).
+        extra_time: f64 = 0.0, range NonNegative;
+    }
+}
+
+named_enum! {
+    /// When a trial counts as having exceeded the motors.
+    #[derive(Default)]
+    pub enum TorqueCriterion: "torque criterion" {
+        /// Torques are clipped to eq (52) as on the robot and only the tracking
+        /// error decides; a failure while clipped reports the torque limit as
+        /// binding.
+        #[default]
+        Clip = "clip",
+        /// A trial fails as soon as a commanded (unclipped) torque leaves the
+        /// envelope of eq (52).
+        Envelope = "envelope",
+        /// A trial fails when the commands have been clipped for longer than
+        /// `max_saturation_time` in total.
+        SaturationTime = "saturation_time",
+    }
+}
+
+section! {
+    /// `[dlcc]`: the search of Fig. 8.
+    pub struct DlccConfig {
+        /// Payload increment of the coarse search (kg); the default is the
+        /// paper's 100 g blocks.
+        step: f64 = 0.1, range Positive;
+        /// Resolution of the bisection between the last passing and the first
+        /// failing step (kg).
+        refinement: f64 = 0.001, range Positive;
+        /// Tolerance on the end-effector error E(t) of eq (59) (m); the
+        /// default is the paper's 1 cm.
+        error_tolerance: f64 = 0.01, range Positive;
+        /// When a trial counts as having exceeded the motors.
+        torque_criterion: TorqueCriterion = TorqueCriterion::Clip;
+        /// Total clipped time allowed with `torque_criterion =
+        /// "saturation_time"` (s).
+        max_saturation_time: f64 = 0.05, range NonNegative;
+        /// First payload tried (kg).
+        start_payload: f64 = 0.0, range NonNegative;
+        /// Largest payload tried (kg); reaching it ends the search.
+        max_payload: f64 = 3.0, range Positive;
+    }
+}
+
+named_enum! {
+    /// Which trials of a DLCC search get their full time series recorded.
+    #[derive(Default)]
+    pub enum TrialRecording: "trial recording" {
+        /// None: only the per-trial summaries.
+        None = "none",
+        /// The last passing and the first failing trial of each controller.
+        #[default]
+        Final = "final",
+        /// Every trial.
+        All = "all",
+    }
+}
+
+section! {
+    /// `[output]`: the recording.
+    pub struct OutputConfig {
+        /// The MCAP file; empty for none.
+        mcap: String = "cooparm.mcap".into();
+        /// Rate of the recorded time series (Hz).
+        record_rate: f64 = 1000.0, range Positive;
+        /// Which DLCC trials are recorded in full.
+        trials: TrialRecording = TrialRecording::Final;
+    }
+}
