@@ -1,10 +1,13 @@
 //! One full control step (dynamics + SDC + gain + law + saturation) of each
-//! controller on the Scout, for each gain source. Budgets: benches/budgets.toml.
+//! controller on the Scout, for each gain source. Budgets: benches/budgets.toml
+//! (wall time), benches/instruction_budgets.toml (instructions).
 //! (The general-form PSA, eqs 32-37 evaluated online about the first step's
 //! pair, is not benched: along this trajectory its series diverges and says
 //! so, `PsaDiverged`; the paper's precomputed series is the real-time form.)
 
-use criterion::{criterion_group, criterion_main, Criterion};
+mod harness;
+
+use criterion::{criterion_group, Criterion};
 use osmc::{
     Controller, GainSource, Horizon, Osmc, PsaForm, Reference, Sdre, Settings, State, StepOutput,
 };
@@ -47,19 +50,17 @@ fn bench_controller(c: &mut Criterion, group: &str, name: &str, mut ctrl: Box<dy
     let (t0, s0, r0) = &inputs[0];
     ctrl.step(*t0, s0, r0, &mut out).expect("first step");
     let mut k = 0;
-    let mut g = c.benchmark_group(group);
-    g.bench_function(name, |b| {
-        b.iter(|| {
-            k = (k + 1) % inputs.len();
-            if k == 0 {
-                // Back to the start of the trajectory: a new run.
-                ctrl.reset();
-            }
-            let (t, s, r) = &inputs[k];
-            ctrl.step(black_box(*t), black_box(s), black_box(r), &mut out)
-                .expect("step");
-            black_box(&out);
-        })
+    let mut g = harness::Group::new(c, group);
+    g.bench(name, || {
+        k = (k + 1) % inputs.len();
+        if k == 0 {
+            // Back to the start of the trajectory: a new run.
+            ctrl.reset();
+        }
+        let (t, s, r) = &inputs[k];
+        ctrl.step(black_box(*t), black_box(s), black_box(r), &mut out)
+            .expect("step");
+        black_box(&out);
     });
     g.finish();
 }
@@ -130,4 +131,6 @@ fn controllers(c: &mut Criterion) {
 }
 
 criterion_group!(benches, controllers);
-criterion_main!(benches);
+fn main() {
+    harness::main(&[benches]);
+}

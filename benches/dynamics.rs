@@ -2,9 +2,11 @@
 //!
 //! `scout-dyn/terms`: M + C + G + both end-effector Jacobians in one
 //! allocation-free call, what every control step evaluates (budget in
-//! `benches/budgets.toml`).
+//! `benches/budgets.toml`, instructions in `benches/instruction_budgets.toml`).
 
-use criterion::{criterion_group, criterion_main, Criterion};
+mod harness;
+
+use criterion::{criterion_group, Criterion};
 use nalgebra::{SMatrix, SVector};
 use scout_dyn::{Robot, Terms};
 use std::hint::black_box;
@@ -15,55 +17,49 @@ const QD: [f64; 6] = [0.3, -0.2, 0.1, 0.05, 0.4, -0.3];
 fn dynamics(c: &mut Criterion) {
     let robot = Robot::scout();
     let mut data = robot.data();
-    let mut group = c.benchmark_group("scout-dyn");
+    let mut group = harness::Group::new(c, "scout-dyn");
 
     let mut terms = Terms::<6, 2>::default();
-    group.bench_function("terms", |b| {
-        b.iter(|| {
-            robot
-                .terms(&mut data, black_box(&Q), black_box(&QD), &mut terms)
-                .expect("terms");
-            black_box(&terms);
-        })
+    group.bench("terms", || {
+        robot
+            .terms(&mut data, black_box(&Q), black_box(&QD), &mut terms)
+            .expect("terms");
+        black_box(&terms);
     });
 
     let mut m = SMatrix::<f64, 6, 6>::zeros();
-    group.bench_function("update+crba", |b| {
-        b.iter(|| {
-            robot
-                .update(&mut data, black_box(&Q), black_box(&QD))
-                .expect("update");
-            robot.mass_matrix_into(&data, &mut m).expect("M");
-            black_box(&m);
-        })
+    group.bench("update+crba", || {
+        robot
+            .update(&mut data, black_box(&Q), black_box(&QD))
+            .expect("update");
+        robot.mass_matrix_into(&data, &mut m).expect("M");
+        black_box(&m);
     });
 
     let mut tau = SVector::<f64, 6>::zeros();
-    group.bench_function("update+rnea", |b| {
-        b.iter(|| {
-            robot
-                .update(&mut data, black_box(&Q), black_box(&QD))
-                .expect("update");
-            robot
-                .rnea_into(&mut data, black_box(&[0.5; 6]), &mut tau)
-                .expect("rnea");
-            black_box(&tau);
-        })
+    group.bench("update+rnea", || {
+        robot
+            .update(&mut data, black_box(&Q), black_box(&QD))
+            .expect("update");
+        robot
+            .rnea_into(&mut data, black_box(&[0.5; 6]), &mut tau)
+            .expect("rnea");
+        black_box(&tau);
     });
 
     let mut a = SMatrix::<f64, 12, 12>::zeros();
     let mut bm = SMatrix::<f64, 12, 6>::zeros();
-    group.bench_function("update+sdc", |b| {
-        b.iter(|| {
-            robot
-                .update(&mut data, black_box(&Q), black_box(&QD))
-                .expect("update");
-            robot.sdc_into(&mut data, &mut a, &mut bm).expect("sdc");
-            black_box((&a, &bm));
-        })
+    group.bench("update+sdc", || {
+        robot
+            .update(&mut data, black_box(&Q), black_box(&QD))
+            .expect("update");
+        robot.sdc_into(&mut data, &mut a, &mut bm).expect("sdc");
+        black_box((&a, &bm));
     });
     group.finish();
 }
 
 criterion_group!(benches, dynamics);
-criterion_main!(benches);
+fn main() {
+    harness::main(&[benches]);
+}

@@ -1,7 +1,9 @@
-//! Solver benches on the Scout SDC problem (12 states, 6 inputs), the
-//! issue-3 budget: cold CARE <= 40 us, warm CARE (A changed by 1 %) <= 10 us,
-//! Lyapunov 12x12 <= 6 us, expm 12x12 <= 3 us, finite-horizon gain with
-//! K-dot (warm) <= 20 us, PSA online evaluation <= 1 us.
+//! Solver benches on the Scout SDC problem (12 states, 6 inputs): cold and
+//! warm CARE (A changed by 1 % per call), Lyapunov 12x12, expm 12x12, the
+//! finite-horizon gain with K-dot (warm), the PSA online evaluation; the
+//! same on one arm's 6-state problem and on a coupled 12-state problem.
+//! Budgets: benches/budgets.toml (wall time), benches/instruction_budgets.toml
+//! (instructions).
 //!
 //! The fixture is the real nominal SDC pair (eqs. 48-50) of the Scout model
 //! (`osmc::nominal::NominalModel` on `scout_dyn::Robot::scout()`) at the Z
@@ -9,7 +11,9 @@
 //! with Q = 100 I12, R = 0.01 I6.
 #![allow(non_snake_case)]
 
-use criterion::{criterion_group, criterion_main, Criterion};
+mod harness;
+
+use criterion::{criterion_group, Criterion};
 use nalgebra::{Matrix3, SMatrix, U12, U6};
 use osmc::nominal::NominalModel;
 use osmc::{Joints, Reference, State};
@@ -62,28 +66,7 @@ fn perturbed(A: &M12, sign: f64) -> M12 {
     A2
 }
 
-/// `SDRE_BENCH_COUNT=<name>:<n>`: run `n` calls of one bench body and exit
-/// (for deterministic instruction counts under `perf stat` / callgrind).
-fn count_mode() -> Option<(String, usize)> {
-    let v = std::env::var("SDRE_BENCH_COUNT").ok()?;
-    let (name, n) = v.split_once(':')?;
-    Some((name.to_string(), n.parse().ok()?))
-}
-
-/// Runs `f` `n` times when `name` is the selected count-mode bench.
-fn counted(mode: &Option<(String, usize)>, name: &str, mut f: impl FnMut()) {
-    if let Some((sel, n)) = mode {
-        if sel == name {
-            for _ in 0..*n {
-                f();
-            }
-            std::process::exit(0);
-        }
-    }
-}
-
 fn solvers(c: &mut Criterion) {
-    let mode = count_mode();
     let (A, B, S, Q, R) = scout_sdc();
     let p = RiccatiProblem::new(&A, &B, &Q, &R).expect("problem");
     let mut solver = CareSolver::<U12>::new(12, Settings::default()).expect("solver");
@@ -97,12 +80,11 @@ fn solvers(c: &mut Criterion) {
         Acl.abs().column_sum().max()
     );
 
-    let mut g = c.benchmark_group("sdre");
+    let mut g = harness::Group::new(c, "sdre");
     let mut body = || {
         black_box(solver.solve_cold(black_box(&p)).expect("cold").K);
     };
-    counted(&mode, "care_cold", &mut body);
-    g.bench_function("care_cold", |b| b.iter(&mut body));
+    g.bench("care_cold", &mut body);
     // Warm: each call changes A by 1 % from the previous call (alternating
     // between A and its perturbation) and warm-starts from the last solution.
     let A2 = perturbed(&A, 1.0);
@@ -114,8 +96,7 @@ fn solvers(c: &mut Criterion) {
         pw.set_pair(if flip { &A2 } else { &A }, &S).expect("set");
         black_box(solver.solve(black_box(&pw)).expect("warm").K);
     };
-    counted(&mode, "care_warm", &mut body);
-    g.bench_function("care_warm", |b| b.iter(&mut body));
+    g.bench("care_warm", &mut body);
 
     let C = -(M12::identity() * 100.0 + K0 * p.s() * K0);
     // Lyapunov 12x12 including the Schur factorisation.
@@ -126,23 +107,19 @@ fn solvers(c: &mut Criterion) {
         lw.solve_into(black_box(&C), &mut X).expect("lyap");
         black_box(&X);
     };
-    counted(&mode, "lyapunov_12", &mut body);
-    g.bench_function("lyapunov_12", |b| b.iter(&mut body));
+    g.bench("lyapunov_12", &mut body);
     let mut lf = LyapunovSolver::new(&Acl).expect("schur");
     let mut body = || lf.solve_into(black_box(&C), &mut X).expect("lyap");
-    counted(&mode, "lyapunov_12_prefactored", &mut body);
-    g.bench_function("lyapunov_12_prefactored", |b| b.iter(&mut body));
+    g.bench("lyapunov_12_prefactored", &mut body);
 
     let mut ew = Expm::<U12>::new(12);
     let mut Y = M12::zeros();
     // Moderate argument: one 10 ms control step of the open loop.
     let mut body = || ew.compute(black_box(&A), 0.01, &mut Y).expect("expm");
-    counted(&mode, "expm_12", &mut body);
-    g.bench_function("expm_12", |b| b.iter(&mut body));
+    g.bench("expm_12", &mut body);
     // Stiff: the closed loop over the finite horizon (tau = 6 s).
     let mut body = || ew.compute(black_box(&Acl), 6.0, &mut Y).expect("expm");
-    counted(&mode, "expm_12_stiff", &mut body);
-    g.bench_function("expm_12_stiff", |b| b.iter(&mut body));
+    g.bench("expm_12_stiff", &mut body);
 
     let mut fh = FiniteHorizon::<U12>::new(12, Settings::default()).expect("fh");
     let F = M12::zeros();
@@ -160,8 +137,7 @@ fn solvers(c: &mut Criterion) {
         pf.set_pair(if flip { &A2 } else { &A }, &S).expect("set");
         black_box(fh.gain(black_box(&pf), &F, 6.0 - t).expect("fh").K_dot);
     };
-    counted(&mode, "finite_horizon_warm", &mut body);
-    g.bench_function("finite_horizon_warm", |b| b.iter(&mut body));
+    g.bench("finite_horizon_warm", &mut body);
 
     // PSA: A(x) = A0 + g dA0 with dA0 the damping block; terms precomputed
     // offline, evaluation online.
@@ -180,8 +156,8 @@ fn solvers(c: &mut Criterion) {
     )
     .expect("psa");
     let mut Kp = M12::zeros();
-    g.bench_function("psa_online", |b| {
-        b.iter(|| series.eval_into(black_box(0.3), &mut Kp).expect("psa"))
+    g.bench("psa_online", || {
+        series.eval_into(black_box(0.3), &mut Kp).expect("psa")
     });
     let mut general = PsaGeneral::new(
         &p,
@@ -193,12 +169,12 @@ fn solvers(c: &mut Criterion) {
     )
     .expect("psa");
     let A3 = A + dA0 * 0.01;
-    g.bench_function("psa_general_online", |b| {
-        b.iter(|| black_box(general.eval(black_box(&A3), None).expect("psa").K))
+    g.bench("psa_general_online", || {
+        black_box(general.eval(black_box(&A3), None).expect("psa").K)
     });
     g.finish();
-    arm_solvers(c, &mode, &A, &S);
-    whole_solvers(c, &mode, &A, &S);
+    arm_solvers(c, &A, &S);
+    whole_solvers(c, &A, &S);
 }
 
 type M6 = SMatrix<f64, 6, 6>;
@@ -206,7 +182,7 @@ type M6 = SMatrix<f64, 6, 6>;
 /// The 6-state problem of one arm (states `[q_1..3, q_dot_1..3]` of the
 /// right arm): what the controllers solve, twice per step, because the arms
 /// are dynamically independent (`osmc::gain`).
-fn arm_solvers(c: &mut Criterion, mode: &Option<(String, usize)>, A: &M12, S: &M12) {
+fn arm_solvers(c: &mut Criterion, A: &M12, S: &M12) {
     let idx = [0usize, 1, 2, 6, 7, 8];
     let gather = |m: &M12| M6::from_fn(|i, j| m[(idx[i], idx[j])]);
     let (A6, S6) = (gather(A), gather(S));
@@ -217,12 +193,11 @@ fn arm_solvers(c: &mut Criterion, mode: &Option<(String, usize)>, A: &M12, S: &M
     let p = RiccatiProblem::from_s(&A6, &S6, &Q6).expect("problem");
     let mut solver = CareSolver::<U6>::new(6, Settings::default()).expect("solver");
     let K0 = solver.solve_cold(&p).expect("cold").K;
-    let mut g = c.benchmark_group("sdre-arm");
+    let mut g = harness::Group::new(c, "sdre-arm");
     let mut body = || {
         black_box(solver.solve_cold(black_box(&p)).expect("cold").K);
     };
-    counted(mode, "arm_care_cold", &mut body);
-    g.bench_function("care_cold", |b| b.iter(&mut body));
+    g.bench("care_cold", &mut body);
     let mut pw = p.clone();
     let mut flip = false;
     let mut body = || {
@@ -231,8 +206,7 @@ fn arm_solvers(c: &mut Criterion, mode: &Option<(String, usize)>, A: &M12, S: &M
             .expect("set");
         black_box(solver.solve(black_box(&pw)).expect("warm").K);
     };
-    counted(mode, "arm_care_warm", &mut body);
-    g.bench_function("care_warm", |b| b.iter(&mut body));
+    g.bench("care_warm", &mut body);
     let Acl = A6 - S6 * K0;
     let C = -(Q6 + K0 * S6 * K0);
     let mut lw = LyapunovSolver::new(&Acl).expect("schur");
@@ -242,8 +216,7 @@ fn arm_solvers(c: &mut Criterion, mode: &Option<(String, usize)>, A: &M12, S: &M
         lw.solve_into(black_box(&C), &mut X).expect("lyap");
         black_box(&X);
     };
-    counted(mode, "arm_lyapunov", &mut body);
-    g.bench_function("lyapunov", |b| b.iter(&mut body));
+    g.bench("lyapunov", &mut body);
     let mut fh = FiniteHorizon::<U6>::new(6, Settings::default()).expect("fh");
     let F = M6::zeros();
     let mut t = 0.0;
@@ -258,8 +231,7 @@ fn arm_solvers(c: &mut Criterion, mode: &Option<(String, usize)>, A: &M12, S: &M
             .expect("set");
         black_box(fh.gain(black_box(&pw), &F, 6.0 - t).expect("fh").K_dot);
     };
-    counted(mode, "arm_finite_horizon_warm", &mut body);
-    g.bench_function("finite_horizon_warm", |b| b.iter(&mut body));
+    g.bench("finite_horizon_warm", &mut body);
     g.finish();
 }
 
@@ -267,7 +239,7 @@ fn arm_solvers(c: &mut Criterion, mode: &Option<(String, usize)>, A: &M12, S: &M
 /// (`A[q_1, q_4] = 1e-9`, numerically negligible), so nothing splits: the
 /// cost of the whole-matrix kernels, for problems whose subsystems really
 /// are coupled.
-fn whole_solvers(c: &mut Criterion, mode: &Option<(String, usize)>, A: &M12, S: &M12) {
+fn whole_solvers(c: &mut Criterion, A: &M12, S: &M12) {
     let mut A = *A;
     A[(0, 3)] = 1e-9;
     let A2 = perturbed(&A, 1.0);
@@ -280,12 +252,11 @@ fn whole_solvers(c: &mut Criterion, mode: &Option<(String, usize)>, A: &M12, S: 
         "the coupled fixture must not split"
     );
     let K0 = sol.K;
-    let mut g = c.benchmark_group("sdre-whole");
+    let mut g = harness::Group::new(c, "sdre-whole");
     let mut body = || {
         black_box(solver.solve_cold(black_box(&p)).expect("cold").K);
     };
-    counted(mode, "whole_care_cold", &mut body);
-    g.bench_function("care_cold", |b| b.iter(&mut body));
+    g.bench("care_cold", &mut body);
     let mut pw = p.clone();
     let mut flip = false;
     let mut body = || {
@@ -293,8 +264,7 @@ fn whole_solvers(c: &mut Criterion, mode: &Option<(String, usize)>, A: &M12, S: 
         pw.set_pair(if flip { &A2 } else { &A }, S).expect("set");
         black_box(solver.solve(black_box(&pw)).expect("warm").K);
     };
-    counted(mode, "whole_care_warm", &mut body);
-    g.bench_function("care_warm", |b| b.iter(&mut body));
+    g.bench("care_warm", &mut body);
     let Acl = A - S * K0;
     let C = -(Q + K0 * S * K0);
     let mut lw = LyapunovSolver::new(&Acl).expect("schur");
@@ -304,13 +274,11 @@ fn whole_solvers(c: &mut Criterion, mode: &Option<(String, usize)>, A: &M12, S: 
         lw.solve_into(black_box(&C), &mut X).expect("lyap");
         black_box(&X);
     };
-    counted(mode, "whole_lyapunov_12", &mut body);
-    g.bench_function("lyapunov_12", |b| b.iter(&mut body));
+    g.bench("lyapunov_12", &mut body);
     let mut ew = Expm::<U12>::new(12);
     let mut Y = M12::zeros();
     let mut body = || ew.compute(black_box(&A), 0.01, &mut Y).expect("expm");
-    counted(mode, "whole_expm_12", &mut body);
-    g.bench_function("expm_12", |b| b.iter(&mut body));
+    g.bench("expm_12", &mut body);
     let mut fh = FiniteHorizon::<U12>::new(12, Settings::default()).expect("fh");
     let F = M12::zeros();
     fh.gain(&p, &F, 6.0).expect("fh");
@@ -324,10 +292,11 @@ fn whole_solvers(c: &mut Criterion, mode: &Option<(String, usize)>, A: &M12, S: 
         pw.set_pair(if flip { &A2 } else { &A }, S).expect("set");
         black_box(fh.gain(black_box(&pw), &F, 6.0 - t).expect("fh").K_dot);
     };
-    counted(mode, "whole_finite_horizon_warm", &mut body);
-    g.bench_function("finite_horizon_warm", |b| b.iter(&mut body));
+    g.bench("finite_horizon_warm", &mut body);
     g.finish();
 }
 
 criterion_group!(benches, solvers);
-criterion_main!(benches);
+fn main() {
+    harness::main(&[benches]);
+}

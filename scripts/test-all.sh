@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Every test of cooparm, from a fresh clone: formatting, lints, the firmware's
-# host tests, the Rust suite (release build: the tests simulate), the Python
-# bindings in a fresh virtual environment (against SciPy and Pinocchio, with
-# the notebook), and the CLI's main job with its MCAP files read back by the
-# official `mcap` package. The README's test command and .ci/run run exactly
+# host tests, the Rust suite (release build: the tests simulate), the
+# instruction counts of the control steps and solvers against their budgets
+# (callgrind), the Python bindings in a fresh virtual environment (against
+# SciPy and Pinocchio, with the notebook), and the CLI's main job with its
+# MCAP files read back by the official `mcap` package. The README's test command and .ci/run run exactly
 # this script.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -29,6 +30,26 @@ make --no-print-directory -C firmware test-m3
 echo "== cargo test (release)"
 # cooparm-py is a Python extension module: its tests are the Python ones below.
 cargo test --workspace --exclude cooparm-py --release --locked
+
+echo "== instruction counts (callgrind) against benches/instruction_budgets.toml"
+if ! command -v valgrind >/dev/null; then
+  apt_valgrind() { DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends valgrind >/dev/null; }
+  apt_valgrind 2>/dev/null || { apt-get update -qq && apt_valgrind; }
+fi
+python3 scripts/insn_check.py
+# The gate must be able to fail: a budget one instruction below the count
+# just measured must make it exit non-zero and say so.
+GATE_ID=sdre/psa_online
+GATE_BUDGET=$(python3 -c 'import json, math, sys; print(math.ceil(json.load(open(sys.argv[1]))[sys.argv[2]]) - 1)' \
+  "$TARGET/insn/counts.json" "$GATE_ID")
+if python3 scripts/insn_check.py --only "$GATE_ID" --budget "$GATE_ID=$GATE_BUDGET" > "$TARGET/insn/over_budget.log" 2>&1; then
+  cat "$TARGET/insn/over_budget.log"; echo "FAIL: insn_check.py passed with $GATE_ID budget $GATE_BUDGET"; exit 1
+fi
+if ! grep -q "OVER BUDGET" "$TARGET/insn/over_budget.log"; then
+  cat "$TARGET/insn/over_budget.log"; echo "FAIL: insn_check.py with $GATE_ID budget $GATE_BUDGET failed without saying so"; exit 1
+fi
+echo "insn_check.py fails as it should with $GATE_ID budget $GATE_BUDGET:"
+grep "OVER BUDGET" "$TARGET/insn/over_budget.log"
 
 echo "== Python bindings"
 cargo build --release --locked --bin cooparm
