@@ -1,7 +1,7 @@
 //! Enumerations chosen by name: the configuration's (`kind = "z"`), the
 //! CLI's (`--controller osmc`) and the Python binding's (`controller="osmc"`).
 //!
-//! [`named_enum!`] writes an enum with one name per variant and derives from
+//! [`named_enum!`](crate::named_enum) writes an enum with one name per variant and derives from
 //! that list everything that reads or writes a name: [`std::str::FromStr`],
 //! [`std::fmt::Display`], serde, and [`Named`] (the list itself, for a CLI's
 //! possible values and the configuration template). One parsing rule, so a bad
@@ -33,7 +33,7 @@ fn quoted(names: &[&str]) -> String {
         .join(", ")
 }
 
-/// An enumeration whose variants are chosen by name (see [`named_enum!`]).
+/// An enumeration whose variants are chosen by name (see [`named_enum!`](crate::named_enum)).
 pub trait Named: Sized + Copy + std::fmt::Debug + 'static {
     /// What the name chooses, for messages: "controller", "path kind".
     const WHAT: &'static str;

@@ -1,5 +1,5 @@
 //! How a configuration section is defined: one list per section gives each
-//! key's doc comment, type, default and ranges, and [`section!`] writes from
+//! key's doc comment, type, default and ranges, and `section!` writes from
 //! it the struct, its `Default`, its range checks and the [`Schema`] that the
 //! template prints. Nothing about a key is written twice.
 
@@ -32,7 +32,7 @@ pub struct Schema {
     pub sections: Vec<(&'static str, Schema)>,
 }
 
-/// A struct written by [`section!`].
+/// A struct written by `section!`.
 pub trait Section {
     /// The definitions of its keys and subsections.
     fn schema() -> Schema;
