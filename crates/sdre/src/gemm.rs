@@ -194,9 +194,8 @@ impl SizedKernel for Product<'_> {
     }
 }
 
-/// The fixed-size [`gemm`] with `a` untransposed: straight-line column
-/// axpys (no test for zero factors: a branch per term costs more than the
-/// multiply it saves at these sizes).
+/// The fixed-size [`gemm`] with `a` untransposed: one loop for each
+/// transposition of `b` (a compile-time flag, so that no loop tests it).
 #[inline(always)]
 fn gemm_fixed_n<const N: usize, const NN: usize>(
     c: &mut [f64; NN],
@@ -206,10 +205,24 @@ fn gemm_fixed_n<const N: usize, const NN: usize>(
     b: &[f64; NN],
     tb: Op,
 ) {
-    let bt = |p: usize, j: usize| match tb {
-        Op::N => b[j * N + p],
-        Op::T => b[p * N + j],
-    };
+    match tb {
+        Op::N => gemm_fixed_columns::<N, NN, false>(c, accum, alpha, a, b),
+        Op::T => gemm_fixed_columns::<N, NN, true>(c, accum, alpha, a, b),
+    }
+}
+
+/// [`gemm_fixed_n`] for `op(b) = b'` when `B_T`: straight-line column axpys
+/// (no test for zero factors: a branch per term costs more than the
+/// multiply it saves at these sizes).
+#[inline(always)]
+fn gemm_fixed_columns<const N: usize, const NN: usize, const B_T: bool>(
+    c: &mut [f64; NN],
+    accum: Accum,
+    alpha: f64,
+    a: &[f64; NN],
+    b: &[f64; NN],
+) {
+    let bt = |p: usize, j: usize| if B_T { b[p * N + j] } else { b[j * N + p] };
     // Two output columns at a time: each column of `a` is loaded once per pair.
     let mut j = 0;
     while j + 1 < N {
