@@ -27,8 +27,10 @@ fi
 make --no-print-directory -C firmware test-m3
 
 echo "== cargo test (release)"
-# cooparm-py is a Python extension module: its tests are the Python ones below.
-cargo test --workspace --exclude cooparm-py --release --locked
+# The default members: every crate but cooparm-py, a Python extension module
+# whose tests are the Python ones below (Cargo.toml). tests/dependency_boundaries.rs
+# keeps the serial port and real-time scheduling out of dlcc and the wheel.
+cargo test --release --locked
 
 echo "== Python bindings"
 cargo build --release --locked --bin cooparm

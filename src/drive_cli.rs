@@ -5,14 +5,14 @@ use std::path::Path;
 use std::time::Duration;
 
 use anyhow::{bail, Context};
-use dlcc::drive::{
-    DriveOptions, PathController, SdreWeights, DEFAULT_SDRE_POLE_PERIOD, HOMING_TIME,
-};
 use dlcc::scenario::{ControllerKind, Scenario};
 use dlcc::{Config, McapRecorder, StepRecord};
-use due_link::drive::{drive, DriveConfig, DriveRecord};
+use due_link::drive_loop::{drive, DriveConfig, DriveRecord};
 use due_link::link::{Link, LinkConfig, PortSpec};
 use osmc::{Joints, Reference, State, StepOutput};
+use path_drive::{
+    DriveOptions, PathController, SdreWeights, DEFAULT_SDRE_POLE_PERIOD, HOMING_TIME,
+};
 
 /// `cooparm drive`.
 pub fn run(
@@ -99,13 +99,13 @@ pub fn run(
     }
     let (report, failure) = match result {
         Ok(r) => (r, None),
-        Err(f) => (*f.report, Some(f.error)),
-    };
-    if let (Some(e), 0) = (&failure, report.steps) {
         // Refused before the loop ran (e.g. the device's watchdog needs a
         // higher rate): nothing to summarise or record.
-        bail!("the drive loop did not start: {e}");
-    }
+        Err(f) if f.report.steps == 0 => {
+            return Err(anyhow::Error::new(f.error).context("the drive loop did not start"));
+        }
+        Err(f) => (*f.report, Some(f.error)),
+    };
     say!(
         "{} steps at {rate} Hz: {} deadline misses, {} without telemetry, {} with clipped torques; disarmed: {}",
         report.steps,
@@ -116,7 +116,7 @@ pub fn run(
     );
     if let Some(from) = ctrl.home_from().copied() {
         // Measured (quantised) angles against the homing move and the path.
-        let tr = dlcc::drive::tracking(
+        let tr = path_drive::tracking(
             &scenario.reference,
             &from,
             report
@@ -142,7 +142,7 @@ pub fn run(
         say!("wrote {}", written.display());
     }
     if let Some(e) = failure {
-        bail!("the drive loop stopped: {e}");
+        return Err(anyhow::Error::new(e).context("the drive loop stopped"));
     }
     Ok(())
 }

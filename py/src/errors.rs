@@ -268,8 +268,7 @@ pub(crate) fn dlcc_err(e: ::dlcc::DlccError) -> PyErr {
         | E::ConfigParse { .. }
         | E::ConfigValue { .. }
         | E::InvalidParameter { .. }
-        | E::RobotShape { .. }
-        | E::UnstableAtRate { .. } => err(Kind::Config, e.to_string()),
+        | E::RobotShape { .. } => err(Kind::Config, e.to_string()),
         E::Unreachable { .. }
         | E::JointLimit { .. }
         | E::SingularJacobian { .. }

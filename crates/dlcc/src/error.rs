@@ -137,25 +137,6 @@ pub enum DlccError {
         /// What became non-finite.
         what: &'static str,
     },
-    /// A controller whose closed loop is too fast for a sampled loop's rate
-    /// (docs/scenario.md, drive section).
-    #[error(
-        "the {controller} closed loop has a pole at -{pole:.3e} rad/s, too fast for a {rate} Hz \
-         loop with a zero-order hold and one period of delay (|p| T = {:.3e} >= 1): it would \
-         diverge. It needs a loop of at least {needed:.3e} Hz, or weights giving slower poles \
-         ([controller] r, q); the paper's Table IV weights are not changed silently",
-        pole / rate
-    )]
-    UnstableAtRate {
-        /// The controller's name.
-        controller: &'static str,
-        /// Its fastest closed-loop pole, |Re p| (rad/s).
-        pole: f64,
-        /// The loop rate asked for (Hz).
-        rate: f64,
-        /// The rate it would need (Hz).
-        needed: f64,
-    },
     /// The run was cancelled (Ctrl-C).
     #[error("cancelled at t = {t:.3} s")]
     Cancelled {

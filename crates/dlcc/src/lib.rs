@@ -12,9 +12,12 @@
 //! | [`path`] | task-space paths of the payload (Z path, line, waypoints) with a quintic time law, and the joint references `x_des` by closed-form IK |
 //! | [`config`] | the TOML configuration with every default visible, validated at the door |
 //! | [`record`] | per-step and per-trial records: states, references, torques and clipping, sliding variables, `E(t)` of eq (59), load shares |
-//! | [`drive`] | the path over the serial drive loop: the homing + path adaptor of `cooparm drive`, its rate-dependent settings, an ideal-timing model of the loop |
 //! | [`mcap_out`] | the MCAP recording (JSON channels for Foxglove, `foxglove.JointStates` for its 3D panel), written atomically |
 //! | [`output_file`] | an output file written under a temporary name and renamed when complete; which targets are refused (links, devices, FIFOs, inputs), stale temporaries removed |
+//!
+//! The adaptor that drives the path on the robot's serial drive loop
+//! (`cooparm drive`) is the `path-drive` crate, on top of this one and
+//! `due-link`: the simulator has no serial port or real-time scheduling.
 //!
 //! Hand-written here: the path time law and the survey (no crate does IK-
 //! checked task-space paths for this robot). MCAP is the `mcap` crate, TOML
@@ -22,15 +25,14 @@
 #![allow(non_snake_case)]
 
 pub mod config;
-pub mod drive;
 pub mod error;
 mod fixed_len;
 pub mod limits;
 pub mod mcap_out;
 pub mod output_file;
 pub mod path;
+pub mod perturbed_plant;
 pub mod physical_limit;
-pub mod plant;
 pub mod record;
 pub mod scenario;
 pub mod search;

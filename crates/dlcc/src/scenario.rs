@@ -15,8 +15,8 @@ use crate::config::{
 };
 use crate::error::Result;
 use crate::path::JointReference;
+use crate::perturbed_plant::{Deviations, PerturbedPlant};
 use crate::physical_limit::{physical_limit, PhysicalLimit};
-use crate::plant::{Deviations, Plant};
 use crate::record::TrialRecord;
 use crate::search::{search, SearchGrid, SearchResult};
 use crate::simulate::{simulate, Outcome, SimSettings, StopRule, Timing, TorqueRule};
@@ -157,8 +157,8 @@ impl Scenario {
 
     /// The plant carrying `mass` kg (as weighed; the plant applies its
     /// payload deviation).
-    pub fn plant(&self, mass: f64) -> Result<Plant> {
-        Plant::new(
+    pub fn plant(&self, mass: f64) -> Result<PerturbedPlant> {
+        PerturbedPlant::new(
             &self.robot,
             &self.deviations,
             mass,

@@ -18,7 +18,7 @@ use rayon::prelude::*;
 
 use crate::error::Result;
 use crate::path::JointReference;
-use crate::plant::Plant;
+use crate::perturbed_plant::PerturbedPlant;
 use crate::record::{BindingLimit, TrialRecord};
 use crate::simulate::{simulate, Failure, Outcome, SimSettings};
 
@@ -110,7 +110,7 @@ pub struct SearchResult {
 /// every trial (for a progress bar).
 pub fn search(
     controller: &(dyn Fn(f64) -> Result<Box<dyn Controller>> + Sync),
-    plant: &(dyn Fn(f64) -> Result<Plant> + Sync),
+    plant: &(dyn Fn(f64) -> Result<PerturbedPlant> + Sync),
     reference: &JointReference,
     grid: &SearchGrid,
     settings: &SimSettings,

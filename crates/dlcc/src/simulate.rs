@@ -1,5 +1,5 @@
 //! Closed-loop simulation of the cooperative arms: a controller of `osmc`, the
-//! plant of [`crate::plant`], a joint reference of [`crate::path`].
+//! plant of [`crate::perturbed_plant`], a joint reference of [`crate::path`].
 //!
 //! Two timing models (the DLCC table reports both, because the ranking of the
 //! controllers may depend on it):
@@ -27,7 +27,7 @@ use osmc::{Controller, Joints, Reference, State, StepOutput, ARMS, DOF, STATES};
 
 use crate::error::{ControlFailure, DlccError, Result};
 use crate::path::JointReference;
-use crate::plant::Plant;
+use crate::perturbed_plant::PerturbedPlant;
 use crate::record::{BindingLimit, StepRecord};
 
 /// When and how often the controller runs.
@@ -207,7 +207,7 @@ fn split(y: &Vec12) -> State {
 /// The closed loop at one evaluation point.
 struct Loop<'a> {
     controller: &'a mut dyn Controller,
-    plant: &'a mut Plant,
+    plant: &'a mut PerturbedPlant,
     reference: &'a JointReference,
     out: StepOutput,
     reference_now: Reference,
@@ -414,7 +414,7 @@ impl Monitor<'_> {
 /// initial state.
 pub fn simulate(
     controller: &mut dyn Controller,
-    plant: &mut Plant,
+    plant: &mut PerturbedPlant,
     reference: &JointReference,
     settings: &SimSettings,
 ) -> Result<Outcome> {

@@ -14,20 +14,22 @@ use std::error::Error;
 use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
-use due_link::drive::{drive, DriveConfig, TorqueController};
+use due_link::drive_loop::{drive, DriveConfig, TorqueController};
 use due_link::emulator::{Emulator, EmulatorConfig};
 use due_link::link::{Link, LinkConfig};
 use due_link::JOINTS;
 
 struct Zero;
 impl TorqueController for Zero {
+    type Error = std::convert::Infallible;
+
     fn torques(
         &mut self,
         _t: f64,
         _q: &[f64; JOINTS],
         _qd: &[f64; JOINTS],
         out: &mut [f64; JOINTS],
-    ) -> Result<(), Box<dyn Error + Send + Sync>> {
+    ) -> Result<(), Self::Error> {
         out.fill(0.0);
         Ok(())
     }

@@ -4,10 +4,10 @@
 //! [`Emulator::spawn`] opens a pty pair (`serialport::TTYPort::pair`), keeps
 //! the master end and both file descriptors, and runs one thread that
 //!
-//! 1. integrates the plant ([`crate::plant::Plant`], RK4 at a fine step,
-//!    default 0.1 ms) in emulated real time: the plant's clock follows the
-//!    wall clock since the start, with the applied duties held between
-//!    Commands;
+//! 1. integrates the plant ([`crate::emulator_plant::EmulatorPlant`], RK4
+//!    at a fine step, default 0.1 ms) in emulated real time: the plant's
+//!    clock follows the wall clock since the start, with the applied duties
+//!    held between Commands;
 //! 2. reads the bytes the host writes to the pty's other end (its path is
 //!    [`Emulator::path`]), runs them through the optional fault injection
 //!    ([`crate::faults`]), the [`Framer`] and the device state machine
@@ -58,10 +58,10 @@ use thiserror::Error;
 
 use crate::calibration::Calibration;
 use crate::device::{Device, DeviceConfig, LinkState};
+use crate::emulator_plant::{EmulatorPlant, EmulatorPlantError, DEFAULT_PLANT_STEP};
 use crate::faults::{Corrupter, CorruptionStats, FaultSpec};
 use crate::framer::Framer;
 use crate::message::{Body, Counters, FaultCode, Message, Status};
-use crate::plant::{Plant, PlantError, DEFAULT_PLANT_STEP};
 use crate::JOINTS;
 
 /// Period of the Due's hardware watchdog (SAM3X WDT as the firmware sets it).
@@ -124,7 +124,7 @@ pub enum EmulatorError {
     Pty(#[from] serialport::Error),
     /// The plant could not be built or integrated.
     #[error("plant: {0}")]
-    Plant(#[from] PlantError),
+    Plant(#[from] EmulatorPlantError),
     /// Reading or writing the pty failed.
     #[error("pty I/O: {0}")]
     Io(#[from] io::Error),
@@ -227,7 +227,7 @@ impl Emulator {
             .name()
             .ok_or_else(|| EmulatorError::Thread("the pty has no path".into()))?;
         let robot = cfg.robot.clone().unwrap_or_else(scout_dyn::Robot::scout);
-        let plant = Plant::new(robot, cfg.q0, cfg.plant_step)?;
+        let plant = EmulatorPlant::new(robot, cfg.q0, cfg.plant_step)?;
         let shared = Arc::new(Shared::default());
         let sh = Arc::clone(&shared);
         let thread = std::thread::Builder::new()
@@ -306,7 +306,7 @@ struct Core<'a> {
     cfg: EmulatorConfig,
     shared: &'a Shared,
     device: Device,
-    plant: Plant,
+    plant: EmulatorPlant,
     start: Instant,
     master: TTYPort,
     tx_corrupter: Option<Corrupter>,
@@ -361,7 +361,7 @@ impl Core<'_> {
 
     /// Integrates the plant up to `at` with the current outputs, at most
     /// `max_steps` steps.
-    fn advance(&mut self, at: Instant, max_steps: u64) -> Result<(), PlantError> {
+    fn advance(&mut self, at: Instant, max_steps: u64) -> Result<(), EmulatorPlantError> {
         let target = self.elapsed(at).as_secs_f64();
         let duty = self.device.outputs();
         let mut n = 0;
@@ -544,7 +544,7 @@ impl Core<'_> {
 fn run(
     master: TTYPort,
     slave: TTYPort,
-    plant: Plant,
+    plant: EmulatorPlant,
     cfg: EmulatorConfig,
     shared: &Shared,
 ) -> Result<(), EmulatorError> {

@@ -19,10 +19,11 @@
 //! * [`motor`]: torque to PWM duty through the DC motor line of eq (52);
 //! * [`link`]: the host end over the `serialport` crate (open by path or by
 //!   the Due's USB VID:PID, handshake, arm, commands, link-loss rules);
-//! * [`plant`], [`faults`], [`emulator`]: a device emulator on a
+//! * [`emulator_plant`], [`faults`], [`emulator`]: a device emulator on a
 //!   pseudo-terminal with the simulated Scout behind it and fault injection;
-//! * [`drive`]: the fixed-rate drive loop and its [`drive::TorqueController`]
-//!   trait; [`rt`]: real-time (SCHED_FIFO) scheduling for it, best effort.
+//! * [`drive_loop`]: the fixed-rate drive loop and its
+//!   [`drive_loop::TorqueController`] trait; [`rt`]: real-time (SCHED_FIFO)
+//!   scheduling for it, best effort.
 //!
 //! The codec modules are pure: no I/O, no allocation on the framer's path,
 //! and no panics on any input. COBS and CRC-32C are written by hand (see
@@ -54,15 +55,15 @@ pub mod calibration;
 pub mod cobs;
 pub mod crc32c;
 pub mod device;
-pub mod drive;
+pub mod drive_loop;
 #[cfg(unix)]
 pub mod emulator;
+pub mod emulator_plant;
 pub mod faults;
 pub mod framer;
 pub mod link;
 pub mod message;
 pub mod motor;
-pub mod plant;
 pub mod rt;
 
 pub use message::Version;

@@ -9,23 +9,22 @@
 //! deadlines, and the emulator thread stops when its handle drops.
 #![allow(clippy::unwrap_used, clippy::indexing_slicing, missing_docs)]
 
-use std::error::Error;
 use std::sync::atomic::AtomicBool;
 use std::sync::{Mutex, MutexGuard};
 use std::time::{Duration, Instant};
 
 use due_link::calibration::Calibration;
 use due_link::device::DeviceConfig;
-use due_link::drive::{drive, DriveConfig, DriveError, TorqueController, VelocityFilter};
+use due_link::drive_loop::{drive, DriveConfig, DriveError, TorqueController, VelocityFilter};
 use due_link::emulator::{Emulator, EmulatorConfig};
+use due_link::emulator_plant::EmulatorPlant;
 use due_link::faults::FaultSpec;
 use due_link::link::{Link, LinkConfig, LinkError, LossReason};
 use due_link::message::FaultCode;
 use due_link::motor::MotorModel;
-use due_link::plant::Plant;
 use due_link::JOINTS;
 use nalgebra::DVector;
-use scout_dyn::Robot;
+use scout_dyn::{ModelError, Robot};
 
 /// A slow joint-space path: `q0 + a (1 - cos(2 pi t / P)) / 2`, period 4 s,
 /// starting at rest.
@@ -74,13 +73,15 @@ impl PdGravity {
 }
 
 impl TorqueController for PdGravity {
+    type Error = ModelError;
+
     fn torques(
         &mut self,
         t: f64,
         q: &[f64; JOINTS],
         qd: &[f64; JOINTS],
         out: &mut [f64; JOINTS],
-    ) -> Result<(), Box<dyn Error + Send + Sync>> {
+    ) -> Result<(), ModelError> {
         let (qr, vr) = self.path.at(t);
         self.robot.update(&mut self.data, q, &[0.0; JOINTS])?;
         self.robot.gravity_into(&self.data, &mut self.g)?;
@@ -125,7 +126,7 @@ fn simulate_with(
     let cal = Calibration::default();
     let robot = Robot::scout();
     let motor = MotorModel::new(&robot.actuators).unwrap();
-    let mut plant = Plant::scout(Q0, 1e-4).unwrap();
+    let mut plant = EmulatorPlant::scout(Q0, 1e-4).unwrap();
     let mut ctrl = PdGravity::new(path());
     let mut filter = VelocityFilter::new(25.0);
     let period = 1.0 / rate_hz;
@@ -346,7 +347,10 @@ fn one_percent_corrupted_bytes_never_apply_a_corrupted_command() {
     let log = emu.stop().unwrap();
     // It ran its whole duration; slots are skipped only if the machine
     // stalls the loop for a whole period.
-    assert_eq!(report.stop, Some(due_link::drive::StopReason::Duration));
+    assert_eq!(
+        report.stop,
+        Some(due_link::drive_loop::StopReason::Duration)
+    );
     assert!(report.steps >= 2400, "{} steps", report.steps);
     // Errors are seen and counted on both ends.
     assert!(log.rx_corruption.flipped > 500, "{:?}", log.rx_corruption);
@@ -637,7 +641,10 @@ fn stop_flag_disarms_before_returning() {
         drive(&mut link, &robot, &mut ctrl, &cfg, &stop).unwrap()
     });
     assert!(t0.elapsed() < Duration::from_secs(1));
-    assert_eq!(report.stop, Some(due_link::drive::StopReason::StopFlag));
+    assert_eq!(
+        report.stop,
+        Some(due_link::drive_loop::StopReason::StopFlag)
+    );
     assert!(report.disarmed);
     assert!(report.steps >= 50, "{}", report.steps);
     let log = emu.stop().unwrap();

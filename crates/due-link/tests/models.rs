@@ -338,7 +338,7 @@ fn corrupter_rates_and_seeding() {
 
 #[test]
 fn plant_rk4_is_fourth_order_and_stops_at_the_limits() {
-    use due_link::plant::Plant;
+    use due_link::emulator_plant::EmulatorPlant;
     let q0 = [0.3, -0.6, 0.9, -0.2, -0.5, 1.0];
     let duty = [3000, -5000, 4000, -3000, 6000, -2000];
     // Without friction: eq (41)'s sign function jumps at zero speed, where
@@ -346,7 +346,7 @@ fn plant_rk4_is_fourth_order_and_stops_at_the_limits() {
     let mut smooth = scout_dyn::Robot::scout();
     smooth.friction.fill(scout_dyn::Friction::ZERO);
     let run = |dt: f64| {
-        let mut p = Plant::new(smooth.clone(), q0, dt).unwrap();
+        let mut p = EmulatorPlant::new(smooth.clone(), q0, dt).unwrap();
         p.advance_to(0.2, &duty).unwrap();
         (p.q(), p.time())
     };
@@ -369,12 +369,12 @@ fn plant_rk4_is_fourth_order_and_stops_at_the_limits() {
     assert!(e2 < 1e-9, "{e2}");
     assert!(e1 / e2 > 12.0, "order ratio {}", e1 / e2);
     // Full duty drives joint 2 (+-120 degrees) into its stop and holds it there.
-    let mut p = Plant::scout([0.0; JOINTS], 1e-4).unwrap();
+    let mut p = EmulatorPlant::scout([0.0; JOINTS], 1e-4).unwrap();
     p.advance_to(3.0, &[0, 32767, 0, 0, -32767, 0]).unwrap();
     let limit = 2.094;
     assert!((p.q()[1] - limit).abs() < 1e-9, "{:?}", p.q());
     assert!((p.q()[4] + limit).abs() < 1e-9, "{:?}", p.q());
     assert!(p.qd()[1] <= 0.0 && p.qd()[4] >= 0.0);
-    assert!(Plant::scout([f64::NAN; JOINTS], 1e-4).is_err());
-    assert!(Plant::scout([0.0; JOINTS], 0.0).is_err());
+    assert!(EmulatorPlant::scout([f64::NAN; JOINTS], 1e-4).is_err());
+    assert!(EmulatorPlant::scout([0.0; JOINTS], 0.0).is_err());
 }

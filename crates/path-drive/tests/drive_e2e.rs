@@ -1,7 +1,7 @@
 //! End to end over a real pseudo-terminal: `cooparm drive`'s adaptor
 //! (homing move + the whole Z path) with each controller, through the
 //! drive loop, against the device emulator; compared with the in-process
-//! model of the same loop (`dlcc::drive::simulate_loop`: same plant,
+//! model of the same loop (`path_drive::simulate_loop`: same plant,
 //! calibration, velocity filter, one-period delay, controller and rate,
 //! ideal timing) and with the desired path.
 //!
@@ -15,17 +15,17 @@ use std::sync::atomic::AtomicBool;
 use std::sync::{Mutex, MutexGuard};
 use std::time::{Duration, Instant};
 
-use dlcc::drive::{
-    simulate_loop, tracking, DriveOptions, LoopModel, PathController, SdreWeights,
-    DEFAULT_SDRE_POLE_PERIOD,
-};
 use dlcc::scenario::{ControllerKind, Scenario};
-use dlcc::{Config, DlccError};
+use dlcc::Config;
 use due_link::calibration::Calibration;
-use due_link::drive::{drive, DriveConfig};
+use due_link::drive_loop::{drive, DriveConfig};
 use due_link::emulator::{Emulator, EmulatorConfig};
 use due_link::link::{Link, LinkConfig};
 use osmc::Joints;
+use path_drive::{
+    simulate_loop, tracking, DriveOptions, LoopModel, PathController, PathDriveError, SdreWeights,
+    Tracking, DEFAULT_SDRE_POLE_PERIOD,
+};
 
 static SERIAL: Mutex<()> = Mutex::new(());
 
@@ -76,8 +76,8 @@ const SDRE_EMULATED_VS_SIMULATED: f64 = 0.03;
 
 struct Run {
     worst_dq: f64,
-    emulated: dlcc::drive::Tracking,
-    simulated: dlcc::drive::Tracking,
+    emulated: Tracking,
+    simulated: Tracking,
     wall: Duration,
 }
 
@@ -260,7 +260,7 @@ fn sdre_with_the_papers_weights_is_refused_at_serial_link_rates() {
             ..DriveOptions::default()
         };
         match PathController::new(&scenario, ControllerKind::Sdre, &options) {
-            Err(DlccError::UnstableAtRate {
+            Err(PathDriveError::UnstableAtRate {
                 controller,
                 pole,
                 rate: r,

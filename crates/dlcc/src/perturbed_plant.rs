@@ -47,9 +47,10 @@ impl Deviations {
     };
 }
 
-/// The plant, its workspace and its payload.
+/// The simulator's plant: the nominal robot perturbed by [`Deviations`], carrying
+/// the payload, with its workspace.
 #[derive(Debug, Clone)]
-pub struct Plant {
+pub struct PerturbedPlant {
     robot: Robot,
     data: Data,
     payload: Payload,
@@ -70,7 +71,7 @@ fn check(name: &str, v: f64) -> Result<()> {
     }
 }
 
-impl Plant {
+impl PerturbedPlant {
     /// The plant for the nominal `robot`, its `deviations`, a payload of
     /// nominal mass `payload_mass` (kg) and load-distribution weights.
     pub fn new(
@@ -78,7 +79,7 @@ impl Plant {
         deviations: &Deviations,
         payload_mass: f64,
         load_weights: &[Matrix3<f64>; ARMS],
-    ) -> Result<Plant> {
+    ) -> Result<PerturbedPlant> {
         check("uncertainty.mass", deviations.mass)?;
         check("uncertainty.inertia", deviations.inertia)?;
         check("uncertainty.friction", deviations.friction)?;
@@ -101,7 +102,7 @@ impl Plant {
             .collect();
         let load = LoadDistribution::new(&robot, weights)?;
         let data = robot.data();
-        Ok(Plant {
+        Ok(PerturbedPlant {
             robot,
             data,
             payload,

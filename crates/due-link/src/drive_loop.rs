@@ -58,6 +58,10 @@ use crate::JOINTS;
 
 /// A controller the drive loop calls once per step.
 pub trait TorqueController {
+    /// Why the controller gives no torques: the implementation's own typed
+    /// error, kept as the source of [`DriveError::Controller`].
+    type Error: Error + Send + Sync + 'static;
+
     /// Joint torques (N m) for time `t` (s since the loop started) at the
     /// measured angles `q` (rad) and estimated speeds `qd` (rad/s).
     fn torques(
@@ -66,7 +70,7 @@ pub trait TorqueController {
         q: &[f64; JOINTS],
         qd: &[f64; JOINTS],
         out: &mut [f64; JOINTS],
-    ) -> Result<(), Box<dyn Error + Send + Sync>>;
+    ) -> Result<(), Self::Error>;
 }
 
 /// Highest loop rate accepted.
@@ -235,9 +239,23 @@ pub enum DriveError {
     /// The link failed (link loss, device fault, ...).
     #[error(transparent)]
     Link(#[from] LinkError),
-    /// The controller returned an error or a non-finite torque.
-    #[error("controller: {0}")]
-    Controller(String),
+    /// The controller returned an error.
+    #[error("the controller failed at t = {t} s")]
+    Controller {
+        /// Loop time of the step, s.
+        t: f64,
+        /// The controller's error ([`TorqueController::Error`]).
+        #[source]
+        source: Box<dyn Error + Send + Sync>,
+    },
+    /// The controller returned a torque that is not finite.
+    #[error("the controller returned a non-finite torque {torque:?} at t = {t} s")]
+    NonFiniteTorque {
+        /// Loop time of the step, s.
+        t: f64,
+        /// The torques returned, N m.
+        torque: [f64; JOINTS],
+    },
     /// A reading could not be converted.
     #[error(transparent)]
     Calibration(#[from] CalibrationError),
@@ -245,13 +263,13 @@ pub enum DriveError {
     #[error(transparent)]
     Motor(#[from] MotorError),
     /// The robot model rejected a torque or speed.
-    #[error("robot model: {0}")]
+    #[error("the robot model rejected a torque or speed")]
     Model(#[from] ModelError),
 }
 
 /// A failed run: the error and what was recorded until then.
 #[derive(Debug, Error)]
-#[error("{error}")]
+#[error("the drive loop failed after {} steps", report.steps)]
 pub struct DriveFailure {
     /// What went wrong.
     #[source]
@@ -332,10 +350,10 @@ struct Step {
     clipped: u8,
 }
 
-fn compute(
+fn compute<C: TorqueController + ?Sized>(
     robot: &Robot,
     motor: &MotorModel,
-    controller: &mut dyn TorqueController,
+    controller: &mut C,
     t: f64,
     q: &[f64; JOINTS],
     qd: &[f64; JOINTS],
@@ -343,11 +361,12 @@ fn compute(
     let mut tau_req = [0.0; JOINTS];
     controller
         .torques(t, q, qd, &mut tau_req)
-        .map_err(|e| DriveError::Controller(e.to_string()))?;
+        .map_err(|e| DriveError::Controller {
+            t,
+            source: Box::new(e),
+        })?;
     if tau_req.iter().any(|v| !v.is_finite()) {
-        return Err(DriveError::Controller(format!(
-            "non-finite torque {tau_req:?} at t = {t} s"
-        )));
+        return Err(DriveError::NonFiniteTorque { t, torque: tau_req });
     }
     let mut tau = tau_req;
     // Eq (52): every commanded torque inside the torque-speed envelope.
@@ -363,10 +382,10 @@ fn compute(
 
 /// Runs the loop on a handshaken link: arms, drives until the duration or
 /// the stop flag, disarms. See the module documentation.
-pub fn drive(
+pub fn drive<C: TorqueController + ?Sized>(
     link: &mut Link,
     robot: &Robot,
-    controller: &mut dyn TorqueController,
+    controller: &mut C,
     cfg: &DriveConfig,
     stop: &AtomicBool,
 ) -> Result<DriveReport, DriveFailure> {
@@ -538,4 +557,97 @@ fn finish_error(link: &mut Link, e: DriveError, mut report: DriveReport) -> Driv
     report.disarmed = link.disarm().is_ok();
     report.link = link.stats();
     fail(e, report)
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+
+    /// A controller error of its own type.
+    #[derive(Debug, Error)]
+    #[error("no torques for {what}")]
+    struct Refusal {
+        what: &'static str,
+    }
+
+    /// Refuses every step.
+    struct Refusing;
+
+    impl TorqueController for Refusing {
+        type Error = Refusal;
+
+        fn torques(
+            &mut self,
+            _t: f64,
+            _q: &[f64; JOINTS],
+            _qd: &[f64; JOINTS],
+            _out: &mut [f64; JOINTS],
+        ) -> Result<(), Refusal> {
+            Err(Refusal { what: "this test" })
+        }
+    }
+
+    /// Gives a NaN torque on joint 2.
+    struct NotFinite;
+
+    impl TorqueController for NotFinite {
+        type Error = std::convert::Infallible;
+
+        fn torques(
+            &mut self,
+            _t: f64,
+            _q: &[f64; JOINTS],
+            _qd: &[f64; JOINTS],
+            out: &mut [f64; JOINTS],
+        ) -> Result<(), Self::Error> {
+            *out = [0.0; JOINTS];
+            out[2] = f64::NAN;
+            Ok(())
+        }
+    }
+
+    /// The messages of `e` and its sources, outermost first.
+    fn chain(e: &dyn Error) -> Vec<String> {
+        let mut out = vec![e.to_string()];
+        let mut next = e.source();
+        while let Some(s) = next {
+            out.push(s.to_string());
+            next = s.source();
+        }
+        out
+    }
+
+    #[test]
+    fn a_controller_error_is_the_drive_errors_source_and_printed_once() {
+        let robot = Robot::scout();
+        let motor = MotorModel::new(&robot.actuators).unwrap();
+        let zero = [0.0; JOINTS];
+        let Err(e) = compute(&robot, &motor, &mut Refusing, 0.25, &zero, &zero) else {
+            panic!("a refusing controller gave torques");
+        };
+        assert_eq!(
+            chain(&e),
+            [
+                "the controller failed at t = 0.25 s",
+                "no torques for this test"
+            ]
+        );
+        let source = e.source().and_then(|s| s.downcast_ref::<Refusal>());
+        assert!(
+            matches!(source, Some(Refusal { what: "this test" })),
+            "{e:?}"
+        );
+
+        let Err(e) = compute(&robot, &motor, &mut NotFinite, 0.5, &zero, &zero) else {
+            panic!("a NaN torque was accepted");
+        };
+        match e {
+            DriveError::NonFiniteTorque { t, torque } => {
+                assert_eq!(t, 0.5);
+                assert!(torque[2].is_nan());
+            }
+            other => panic!("a NaN torque gave {other:?}"),
+        }
+    }
 }

@@ -1,16 +1,16 @@
-//! The Z path through the drive loop's model (`dlcc::drive::simulate_loop`:
+//! The Z path through the drive loop's model (`path_drive::simulate_loop`:
 //! the emulator's plant, ADC quantisation, velocity filter, one period of
 //! command delay, ideal timing), with the loop's defects switched on and
 //! off one at a time: the diagnosis in docs/scenario.md (drive section).
 //!
-//! `cargo run --release -p dlcc --example drive_loop [osmc|sdre] [rate_hz ...]`
-use dlcc::drive::{
-    simulate_loop, tracking, DriveOptions, Estimator, LambdaChoice, LoopModel, PathController,
-    SdreWeights, VelocitySource, DEFAULT_LAMBDA_T, DEFAULT_SDRE_POLE_PERIOD,
-};
+//! `cargo run --release -p path-drive --example drive_loop [osmc|sdre] [rate_hz ...]`
 use dlcc::scenario::{ControllerKind, Scenario};
 use dlcc::Config;
 use due_link::calibration::Calibration;
+use path_drive::{
+    simulate_loop, tracking, DriveOptions, Estimator, LambdaChoice, LoopModel, PathController,
+    SdreWeights, VelocitySource, DEFAULT_LAMBDA_T, DEFAULT_SDRE_POLE_PERIOD,
+};
 
 /// Where the emulated arms rest before the homing move (the tests' too).
 const HOME_OFFSET: [f64; 6] = [0.1, 0.15, -0.15, -0.1, 0.15, -0.15];

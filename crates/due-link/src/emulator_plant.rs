@@ -20,9 +20,9 @@ use crate::JOINTS;
 /// Default plant step: 0.1 ms.
 pub const DEFAULT_PLANT_STEP: f64 = 1e-4;
 
-/// Errors of the plant.
+/// Errors of the emulator's plant.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum PlantError {
+pub enum EmulatorPlantError {
     /// The robot is not a six-joint model.
     #[error("the plant needs a {expected}-joint robot, got {found}")]
     Joints {
@@ -45,9 +45,10 @@ pub enum PlantError {
     Model(#[from] ModelError),
 }
 
-/// A simulated Scout.
+/// The simulated Scout behind the emulator: driven by PWM duties through
+/// the motor model, with hard stops at the joint limits.
 #[derive(Debug, Clone)]
-pub struct Plant {
+pub struct EmulatorPlant {
     robot: Robot,
     data: Data,
     motor: MotorModel,
@@ -61,20 +62,20 @@ pub struct Plant {
 
 type State = ([f64; JOINTS], [f64; JOINTS]);
 
-impl Plant {
+impl EmulatorPlant {
     /// A plant of `robot` at rest at `q0`, step `dt` seconds.
-    pub fn new(robot: Robot, q0: [f64; JOINTS], dt: f64) -> Result<Self, PlantError> {
+    pub fn new(robot: Robot, q0: [f64; JOINTS], dt: f64) -> Result<Self, EmulatorPlantError> {
         if robot.dof() != JOINTS {
-            return Err(PlantError::Joints {
+            return Err(EmulatorPlantError::Joints {
                 expected: JOINTS,
                 found: robot.dof(),
             });
         }
         if !(dt.is_finite() && dt > 0.0) {
-            return Err(PlantError::Step(dt));
+            return Err(EmulatorPlantError::Step(dt));
         }
         if q0.iter().any(|v| !v.is_finite()) {
-            return Err(PlantError::NonFinite);
+            return Err(EmulatorPlantError::NonFinite);
         }
         let motor = MotorModel::new(&robot.actuators)?;
         let mut lower = [f64::NEG_INFINITY; JOINTS];
@@ -100,7 +101,7 @@ impl Plant {
     }
 
     /// The Scout ([`Robot::scout`]) at rest at `q0`.
-    pub fn scout(q0: [f64; JOINTS], dt: f64) -> Result<Self, PlantError> {
+    pub fn scout(q0: [f64; JOINTS], dt: f64) -> Result<Self, EmulatorPlantError> {
         Self::new(Robot::scout(), q0, dt)
     }
 
@@ -134,7 +135,7 @@ impl Plant {
         q: &[f64; JOINTS],
         qd: &[f64; JOINTS],
         duty: &[i16; JOINTS],
-    ) -> Result<State, PlantError> {
+    ) -> Result<State, EmulatorPlantError> {
         let tau = self.motor.torques(duty, qd);
         let mut qdd = [0.0; JOINTS];
         self.robot.update(&mut self.data, q, qd)?;
@@ -144,7 +145,7 @@ impl Plant {
     }
 
     /// One RK4 step of `dt` with the duties held.
-    pub fn step(&mut self, duty: &[i16; JOINTS]) -> Result<(), PlantError> {
+    pub fn step(&mut self, duty: &[i16; JOINTS]) -> Result<(), EmulatorPlantError> {
         let h = self.dt;
         let (q0, v0) = (self.q, self.qd);
         let axpy = |x: &[f64; JOINTS], a: f64, y: &[f64; JOINTS]| {
@@ -178,7 +179,7 @@ impl Plant {
             }
         }
         if self.q.iter().chain(&self.qd).any(|v| !v.is_finite()) {
-            return Err(PlantError::NonFinite);
+            return Err(EmulatorPlantError::NonFinite);
         }
         self.t += h;
         Ok(())
@@ -196,7 +197,7 @@ impl Plant {
 
     /// Steps until the simulated time reaches `t` (to within half a step),
     /// duties held; returns the number of steps taken.
-    pub fn advance_to(&mut self, t: f64, duty: &[i16; JOINTS]) -> Result<u64, PlantError> {
+    pub fn advance_to(&mut self, t: f64, duty: &[i16; JOINTS]) -> Result<u64, EmulatorPlantError> {
         let mut n = 0;
         while self.t + 0.5 * self.dt <= t {
             self.step(duty)?;
