@@ -6,12 +6,7 @@
 //! a counting global allocator watches every further step of a whole run,
 //! through the homing move and the whole Z path. A step past the run is
 //! refused, not recorded into a grown log.
-#![allow(unsafe_code)] // GlobalAlloc is an unsafe trait.
 #![allow(clippy::unwrap_used, clippy::indexing_slicing, missing_docs)]
-
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use dlcc::scenario::{ControllerKind, Scenario};
 use dlcc::Config;
@@ -21,35 +16,8 @@ use path_drive::{
     HOMING_TIME,
 };
 
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-thread_local! {
-    // Count only on the test's own thread (const-initialised: no allocation).
-    static WATCH: Cell<bool> = const { Cell::new(false) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        if WATCH.with(|w| w.get()) {
-            ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        }
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        if WATCH.with(|w| w.get()) {
-            ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        }
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static ALLOC: test_support::CountingAlloc = test_support::CountingAlloc;
 
 /// Where the arms rest before the homing move: off the path's start on
 /// every joint, so the homing move moves them.
@@ -84,13 +52,11 @@ fn allocations_per_run(scenario: &Scenario, mut ctrl: PathController, rate: f64)
     let mut out = [0.0; 6];
     let (t0, q0, qd0) = inputs[0];
     ctrl.torques(t0, &q0, &qd0, &mut out).unwrap();
-    ALLOCATIONS.store(0, Ordering::SeqCst);
-    WATCH.with(|w| w.set(true));
-    for (t, q, qd) in &inputs[1..] {
-        ctrl.torques(*t, q, qd, &mut out).unwrap();
-    }
-    WATCH.with(|w| w.set(false));
-    let n = ALLOCATIONS.load(Ordering::SeqCst);
+    let n = test_support::allocations_in(|| {
+        for (t, q, qd) in &inputs[1..] {
+            ctrl.torques(*t, q, qd, &mut out).unwrap();
+        }
+    });
     assert!(out.iter().all(|v| v.is_finite()), "{out:?}");
     assert_eq!(ctrl.log().len(), steps);
     // One step more than the run takes: refused, the log as it was.
