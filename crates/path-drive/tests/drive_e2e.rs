@@ -81,15 +81,23 @@ struct Run {
     wall: Duration,
 }
 
-/// [`run`] until the machine keeps the loop in real time, at most twice.
+/// Runs of [`run`] allowed for one clean one.
+const RUNS: usize = 3;
+
+/// [`run`] until the machine keeps the loop in real time, at most [`RUNS`]
+/// times.
 fn clean_run(kind: ControllerKind, options: &DriveOptions) -> Run {
-    match run(kind, options) {
-        Ok(r) => r,
-        Err(why) => {
-            eprintln!("the machine stalled the loop ({why}); running again");
-            run(kind, options).unwrap_or_else(|why| panic!("stalled twice: {why}"))
+    let mut why = String::new();
+    for attempt in 1..=RUNS {
+        match run(kind, options) {
+            Ok(r) => return r,
+            Err(w) => {
+                eprintln!("the machine stalled the loop ({w}) in run {attempt} of {RUNS}");
+                why = w;
+            }
         }
     }
+    panic!("stalled in all {RUNS} runs, the last: {why}")
 }
 
 fn run(kind: ControllerKind, options: &DriveOptions) -> Result<Run, String> {
@@ -136,10 +144,14 @@ fn run(kind: ControllerKind, options: &DriveOptions) -> Result<Run, String> {
     assert_eq!(report.link_errors(), 0);
     // Whether the machine kept the loop in real time: slots are skipped only
     // when the loop falls a whole period behind, telemetry goes missing when
-    // a step stalls for most of a period. A stalled run says nothing about
-    // the link or the loop; `clean_run` repeats it once.
+    // a step stalls for most of a period. A missed deadline shifts every
+    // later command against the model's, so the comparison below holds only
+    // for a run without one. A stalled run says nothing about the link or
+    // the loop; `clean_run` repeats it.
     let stalled = if (report.steps as usize) < steps - 10 {
         Some(format!("{} of {steps} steps", report.steps))
+    } else if report.deadline_misses > 0 {
+        Some(format!("{} deadline misses", report.deadline_misses))
     } else if report.missing_telemetry > 20 {
         Some(format!(
             "{} steps without telemetry",
