@@ -30,7 +30,7 @@
 //! pty, so the host sees end of file / hang-up, and ends the thread.
 //!
 //! By default the joints are braked while the device is not Armed
-//! ([`EmulatorConfig::brake_when_disarmed`]), so that a session starts from
+//! ([`EmulatorConfig::brake_when_disarmed`]), so that a connection starts from
 //! the configured pose at rest.
 //!
 //! The device clock (its `micros()`, the watchdog, the plant's time) is

@@ -9,7 +9,7 @@
 //!   HelloAck, twice more on silence, and checks versions and capabilities.
 //! * [`Link::arm`], [`Link::disarm`], [`Link::send_command`] and
 //!   [`Link::recv_telemetry`] (or [`Link::exchange`], both in one) run the
-//!   session. Every frame goes out in one `write` call.
+//!   connection. Every frame goes out in one `write` call.
 //! * Link loss (section 7): a closed port or end of file, any I/O error other
 //!   than a read timeout, or no valid Telemetry for the telemetry timeout
 //!   (default 25 ms) while a Command is unanswered, all give
@@ -84,7 +84,7 @@ pub struct LinkConfig {
     pub adc_bits: u8,
     /// PWM resolution the host expects (12).
     pub pwm_bits: u8,
-    /// Identifies this session in Hello; `None` picks one from the clock.
+    /// Identifies this connection in Hello; `None` picks one from the clock.
     pub host_id: Option<u32>,
 }
 

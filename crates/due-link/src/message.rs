@@ -69,7 +69,7 @@ impl std::fmt::Display for Version {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 #[repr(u8)]
 pub enum MsgType {
-    /// Host -> device: start a session.
+    /// Host -> device: start a connection (handshake).
     Hello = 0x01,
     /// Device -> host: answer to Hello with versions and capabilities.
     HelloAck = 0x02,
@@ -152,7 +152,7 @@ impl MsgType {
 /// Hello payload (host -> device).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct Hello {
-    /// Identifies the host session; echoed in HelloAck.
+    /// Identifies the host connection; echoed in HelloAck.
     pub host_id: u32,
 }
 
