@@ -211,9 +211,8 @@ fn gemm_fixed_n<const N: usize, const NN: usize>(
     }
 }
 
-/// [`gemm_fixed_n`] for `op(b) = b'` when `B_T`: straight-line column axpys
-/// (no test for zero factors: a branch per term costs more than the
-/// multiply it saves at these sizes).
+/// [`gemm_fixed_n`] for `op(b) = b'` when `B_T` (no test for zero factors:
+/// a branch per term costs more than the multiply it saves at these sizes).
 #[inline(always)]
 fn gemm_fixed_columns<const N: usize, const NN: usize, const B_T: bool>(
     c: &mut [f64; NN],
@@ -222,8 +221,23 @@ fn gemm_fixed_columns<const N: usize, const NN: usize, const B_T: bool>(
     a: &[f64; NN],
     b: &[f64; NN],
 ) {
-    let bt = |p: usize, j: usize| if B_T { b[p * N + j] } else { b[j * N + p] };
-    // Two output columns at a time: each column of `a` is loaded once per pair.
+    let b_at = |p: usize, j: usize| alpha * if B_T { b[p * N + j] } else { b[j * N + p] };
+    column_axpys::<N, NN>(c, accum, a, b_at, |_| N);
+}
+
+/// The fixed-size column kernel of both products: column `j` of `c` becomes
+/// (or, with [`Accum::Add`], gains) `sum_{p < p_end(j)} a[:, p] b_at(p, j)`,
+/// straight-line column axpys two output columns at a time, so that each
+/// column of `a` is loaded once per pair. `p_end(j)` must cover column
+/// `j + 1` too (it is asked for the pair's first column).
+#[inline(always)]
+fn column_axpys<const N: usize, const NN: usize>(
+    c: &mut [f64; NN],
+    accum: Accum,
+    a: &[f64; NN],
+    b_at: impl Fn(usize, usize) -> f64,
+    p_end: impl Fn(usize) -> usize,
+) {
     let mut j = 0;
     while j + 1 < N {
         let mut acc0 = [0.0f64; N];
@@ -232,8 +246,8 @@ fn gemm_fixed_columns<const N: usize, const NN: usize, const B_T: bool>(
             acc0.copy_from_slice(&c[j * N..j * N + N]);
             acc1.copy_from_slice(&c[(j + 1) * N..(j + 1) * N + N]);
         }
-        for p in 0..N {
-            let (b0, b1) = (bt(p, j) * alpha, bt(p, j + 1) * alpha);
+        for p in 0..p_end(j) {
+            let (b0, b1) = (b_at(p, j), b_at(p, j + 1));
             let ap = &a[p * N..p * N + N];
             for i in 0..N {
                 acc0[i] += ap[i] * b0;
@@ -249,8 +263,8 @@ fn gemm_fixed_columns<const N: usize, const NN: usize, const B_T: bool>(
         if accum == Accum::Add {
             acc.copy_from_slice(&c[j * N..j * N + N]);
         }
-        for p in 0..N {
-            let bpj = bt(p, j) * alpha;
+        for p in 0..p_end(j) {
+            let bpj = b_at(p, j);
             let ap = &a[p * N..p * N + N];
             for i in 0..N {
                 acc[i] += ap[i] * bpj;
@@ -294,34 +308,14 @@ impl SizedKernel for QuasiTriangular<'_> {
         ) else {
             return;
         };
-        let mut j = 0;
-        while j + 1 < N {
-            let mut acc0 = [0.0f64; N];
-            let mut acc1 = [0.0f64; N];
-            // Column j + 1 of b is zero below row j + 2.
-            for p in 0..(j + 3).min(N) {
-                let (b0, b1) = (b[j * N + p], b[(j + 1) * N + p]);
-                let ap = &a[p * N..p * N + N];
-                for i in 0..N {
-                    acc0[i] += ap[i] * b0;
-                    acc1[i] += ap[i] * b1;
-                }
-            }
-            c[j * N..j * N + N].copy_from_slice(&acc0);
-            c[(j + 1) * N..(j + 1) * N + N].copy_from_slice(&acc1);
-            j += 2;
-        }
-        if j < N {
-            let mut acc = [0.0f64; N];
-            for p in 0..N {
-                let bpj = b[j * N + p];
-                let ap = &a[p * N..p * N + N];
-                for i in 0..N {
-                    acc[i] += ap[i] * bpj;
-                }
-            }
-            c[j * N..j * N + N].copy_from_slice(&acc);
-        }
+        // Column j + 1 of b is zero below row j + 2.
+        column_axpys::<N, NN>(
+            c,
+            Accum::Replace,
+            a,
+            |p, j| b[j * N + p],
+            |j| (j + 3).min(N),
+        );
     }
 
     /// Column axpys over the structurally non-zero rows only, skipping zero
