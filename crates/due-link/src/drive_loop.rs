@@ -416,6 +416,14 @@ pub fn drive<C: TorqueController + ?Sized>(
     let period = Duration::from_secs_f64(1.0 / cfg.rate_hz);
     let miss_tolerance = period / 4;
     let guard = (period / 5).min(Duration::from_micros(200));
+    if cfg.record {
+        // The records of a run of known length are allocated before the
+        // loop starts; a run until the stop flag grows them as it goes.
+        if let Some(d) = cfg.duration {
+            let steps = (d.as_secs_f64() * cfg.rate_hz).ceil() as usize + 1;
+            report.records.reserve(steps);
+        }
+    }
 
     let rt_guard = cfg
         .realtime

@@ -166,13 +166,13 @@ impl Default for EmulatorConfig {
 #[derive(Debug, Error)]
 pub enum EmulatorError {
     /// The pseudo-terminal could not be opened.
-    #[error("cannot open a pseudo-terminal: {0}")]
+    #[error("cannot open a pseudo-terminal")]
     Pty(#[from] serialport::Error),
     /// The plant could not be built or integrated.
-    #[error("plant: {0}")]
+    #[error("the emulated plant failed")]
     Plant(#[from] EmulatorPlantError),
     /// Reading or writing the pty failed.
-    #[error("pty I/O: {0}")]
+    #[error("pty I/O failed")]
     Io(#[from] io::Error),
     /// The emulator thread could not be started or panicked.
     #[error("emulator thread: {0}")]
@@ -286,7 +286,7 @@ impl Emulator {
                 let r = run(master, slave, plant, cfg, &sh);
                 let mut log = sh.log();
                 if let Err(e) = &r {
-                    log.error = Some(e.to_string());
+                    log.error = Some(message_chain(e));
                 }
                 r
             })
@@ -748,4 +748,36 @@ fn run(
     drop(core);
     drop(slave);
     result
+}
+
+/// The messages of `e` and its sources, outermost first, joined by ": "
+/// (each error's own message names only its own level).
+fn message_chain(e: &dyn std::error::Error) -> String {
+    let mut out = e.to_string();
+    let mut next = e.source();
+    while let Some(s) = next {
+        out.push_str(": ");
+        out.push_str(&s.to_string());
+        next = s.source();
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use scout_dyn::ModelError;
+
+    #[test]
+    fn an_error_chain_names_each_cause_once() {
+        let model = || ModelError::NonFinite { name: "q".into() };
+        let e = EmulatorError::Plant(EmulatorPlantError::Model(model()));
+        let text = message_chain(&e);
+        let cause = model().to_string();
+        assert_eq!(text.matches(cause.as_str()).count(), 1, "{text}");
+        assert!(
+            text.starts_with("the emulated plant failed: the dynamics failed: "),
+            "{text}"
+        );
+    }
 }

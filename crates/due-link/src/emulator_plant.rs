@@ -41,7 +41,7 @@ pub enum EmulatorPlantError {
     #[error(transparent)]
     Motor(#[from] MotorError),
     /// The dynamics failed (singular mass matrix, non-finite state).
-    #[error("dynamics: {0}")]
+    #[error("the dynamics failed")]
     Model(#[from] ModelError),
 }
 

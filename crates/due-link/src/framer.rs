@@ -30,7 +30,7 @@ pub enum FrameError {
         max: usize,
     },
     /// The frame is not valid COBS.
-    #[error("bad COBS frame: {0}")]
+    #[error("bad COBS frame")]
     Cobs(#[from] CobsError),
 }
 

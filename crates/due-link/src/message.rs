@@ -384,7 +384,7 @@ pub enum DecodeError {
         found: usize,
     },
     /// The frame was not valid COBS.
-    #[error("bad COBS frame: {0}")]
+    #[error("bad COBS frame")]
     Cobs(#[from] cobs::CobsError),
     /// The frame is longer than any valid message.
     #[error("frame of {found} bytes exceeds the {max}-byte limit")]
