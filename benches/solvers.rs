@@ -1,7 +1,9 @@
 //! Solver benches on the Scout SDC problem (12 states, 6 inputs): cold and
-//! warm CARE (A changed by 1 % per call), Lyapunov 12x12, expm 12x12, the
-//! finite-horizon gain with K-dot (warm), the PSA online evaluation; the
-//! same on one arm's 6-state problem and on a coupled 12-state problem.
+//! warm CARE (A changed by 1 % per call), Lyapunov 12x12, the discrete-time
+//! DARE and discrete Lyapunov solve (within 2x of `care_cold` and
+//! `lyapunov_12`), expm 12x12, the finite-horizon gain with K-dot (warm), the
+//! PSA online evaluation; the same on one arm's 6-state problem and on a
+//! coupled 12-state problem.
 //! Budgets: benches/budgets.toml (wall time), benches/instruction_budgets.toml
 //! (instructions).
 //!
@@ -15,8 +17,8 @@ mod harness;
 use criterion::{criterion_group, Criterion};
 use nalgebra::{SMatrix, U12, U6};
 use sdre::{
-    max_real_eigenvalue, CareSolver, Expm, FiniteHorizon, LyapunovSolver, PsaGeneral, PsaSeries,
-    PsaSettings, RiccatiProblem, Settings,
+    discretise_zoh, max_real_eigenvalue, CareSolver, DareProblem, DareSolver, Expm, FiniteHorizon,
+    LyapunovSolver, PsaGeneral, PsaSeries, PsaSettings, RiccatiProblem, Settings, SteinSolver,
 };
 use std::hint::black_box;
 use test_support::scout::{damping_block, perturbed, scout_sdc, M12, PSA_SERIES};
@@ -67,6 +69,28 @@ fn solvers(c: &mut Criterion) {
     let mut lf = LyapunovSolver::new(&Acl).expect("schur");
     let mut body = || lf.solve_into(black_box(&C), &mut X).expect("lyap");
     g.bench("lyapunov_12_prefactored", &mut body);
+
+    // Discrete time: the SDC pair discretised exactly over one 1 ms period
+    // (zero-order hold), its DARE (cold, like care_cold), and the discrete
+    // Lyapunov equation of its closed loop A_d' X A_d - X = C (Schur form
+    // included, like lyapunov_12).
+    let (Ad, Bd) = discretise_zoh(&A, &B, 1e-3).expect("zoh");
+    let pd = DareProblem::new(&Ad, &Bd, &Q, &R).expect("dare problem");
+    let mut dsolver = DareSolver::<U12, U6>::new(12, 6, Settings::default()).expect("dare");
+    let Kd = dsolver.solve(&pd).expect("dare").K;
+    let mut body = || {
+        black_box(dsolver.solve(black_box(&pd)).expect("dare").X);
+    };
+    g.bench("dare_12", &mut body);
+    let Adcl = Ad - Bd * Kd;
+    let Cd = -(Q + Kd.transpose() * R * Kd);
+    let mut sw = SteinSolver::new(&Adcl).expect("schur");
+    let mut body = || {
+        sw.refactor(black_box(&Adcl)).expect("schur");
+        sw.solve_into(black_box(&Cd), &mut X).expect("dlyap");
+        black_box(&X);
+    };
+    g.bench("dlyap_12", &mut body);
 
     let mut ew = Expm::<U12>::new(12);
     let mut Y = M12::zeros();

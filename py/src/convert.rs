@@ -80,8 +80,18 @@ fn check_finite(name: &str, values: impl IntoIterator<Item = f64>) -> PyResult<(
     }
 }
 
-/// A 2-D array as a matrix (finite entries).
+/// A 2-D array as a matrix (finite entries, no empty dimension).
 pub(crate) fn matrix(name: &str, a: &ArrayIn<'_>) -> PyResult<DMatrix<f64>> {
+    read_matrix(name, a, false)
+}
+
+/// A 2-D array as a matrix (finite entries); a dimension may be 0 (the
+/// solvers' empty problems).
+pub(crate) fn matrix0(name: &str, a: &ArrayIn<'_>) -> PyResult<DMatrix<f64>> {
+    read_matrix(name, a, true)
+}
+
+fn read_matrix(name: &str, a: &ArrayIn<'_>, empty: bool) -> PyResult<DMatrix<f64>> {
     let v = a.values(name)?;
     if v.ndim() != 2 {
         return Err(err(
@@ -94,7 +104,7 @@ pub(crate) fn matrix(name: &str, a: &ArrayIn<'_>) -> PyResult<DMatrix<f64>> {
         ));
     }
     let (r, c) = (v.shape()[0], v.shape()[1]);
-    if r == 0 || c == 0 {
+    if !empty && (r == 0 || c == 0) {
         return Err(err(
             Kind::Shape,
             format!("{name} is empty (shape ({r}, {c}))"),
@@ -113,7 +123,15 @@ pub(crate) fn matrix(name: &str, a: &ArrayIn<'_>) -> PyResult<DMatrix<f64>> {
 
 /// A square 2-D array, optionally of a given size.
 pub(crate) fn square(name: &str, a: &ArrayIn<'_>, n: Option<usize>) -> PyResult<DMatrix<f64>> {
-    let m = matrix(name, a)?;
+    check_square(name, matrix(name, a)?, n)
+}
+
+/// [`square`], 0 x 0 allowed.
+pub(crate) fn square0(name: &str, a: &ArrayIn<'_>, n: Option<usize>) -> PyResult<DMatrix<f64>> {
+    check_square(name, matrix0(name, a)?, n)
+}
+
+fn check_square(name: &str, m: DMatrix<f64>, n: Option<usize>) -> PyResult<DMatrix<f64>> {
     if m.nrows() != m.ncols() {
         return Err(err(
             Kind::Shape,
@@ -141,7 +159,36 @@ pub(crate) fn square(name: &str, a: &ArrayIn<'_>, n: Option<usize>) -> PyResult<
 
 /// A matrix with `rows` rows.
 pub(crate) fn rows(name: &str, a: &ArrayIn<'_>, rows: usize) -> PyResult<DMatrix<f64>> {
-    let m = matrix(name, a)?;
+    check_rows(name, matrix(name, a)?, rows)
+}
+
+/// A matrix of shape `(rows, cols)`, a dimension may be 0.
+pub(crate) fn shaped0(
+    name: &str,
+    a: &ArrayIn<'_>,
+    rows: usize,
+    cols: usize,
+) -> PyResult<DMatrix<f64>> {
+    let m = matrix0(name, a)?;
+    if m.shape() != (rows, cols) {
+        return Err(err(
+            Kind::Shape,
+            format!(
+                "{name} must have shape ({rows}, {cols}), got ({}, {})",
+                m.nrows(),
+                m.ncols()
+            ),
+        ));
+    }
+    Ok(m)
+}
+
+/// [`rows`], a dimension may be 0.
+pub(crate) fn rows0(name: &str, a: &ArrayIn<'_>, rows: usize) -> PyResult<DMatrix<f64>> {
+    check_rows(name, matrix0(name, a)?, rows)
+}
+
+fn check_rows(name: &str, m: DMatrix<f64>, rows: usize) -> PyResult<DMatrix<f64>> {
     if m.nrows() != rows {
         return Err(err(
             Kind::Shape,

@@ -39,6 +39,8 @@ pub(crate) enum Kind {
     PsaDiverged = 11,
     /// An array of an unsupported dtype (also `TypeError`).
     DType = 12,
+    /// The symplectic pencil of a DARE has eigenvalues at the unit circle (a `RiccatiError`).
+    NearUnitCircle = 13,
 }
 
 /// Python source of the tree: the docstrings are the reference.
@@ -114,10 +116,18 @@ class NearImaginaryAxisWarning(CooparmWarning, RuntimeWarning):
 class DTypeError(CooparmError, TypeError):
     """An array has a dtype cooparm does not take (complex: the solvers are real)."""
     __module__ = "cooparm"
+
+class NearUnitCircleError(RiccatiError):
+    """The symplectic pencil of a DARE has an eigenvalue within the certificate's margin of the unit circle: no stabilising solution can be separated in double precision."""
+    __module__ = "cooparm"
+
+class NearUnitCircleWarning(CooparmWarning, RuntimeWarning):
+    """A DARE solution was returned whose closed loop has an eigenvalue within the certificate's margin of the unit circle: its stability and accuracy are not certified."""
+    __module__ = "cooparm"
 "#;
 
 /// Names in the order of [`Kind`].
-const NAMES: [&str; 13] = [
+const NAMES: [&str; 14] = [
     "InvalidInputError",
     "ShapeError",
     "NonFiniteError",
@@ -131,15 +141,17 @@ const NAMES: [&str; 13] = [
     "NearImaginaryAxisError",
     "PsaDivergedError",
     "DTypeError",
+    "NearUnitCircleError",
 ];
 
 /// Further classes of the tree, raised or issued by the Python layer
 /// (`python/cooparm/__init__.py`): the MCAP reader's errors, the warnings.
-const EXTRA: [&str; 4] = [
+const EXTRA: [&str; 5] = [
     "RecordingError",
     "RecordingNotFoundError",
     "CooparmWarning",
     "NearImaginaryAxisWarning",
+    "NearUnitCircleWarning",
 ];
 
 /// Creates the classes and adds them (and `CooparmError`) to the module.
@@ -189,16 +201,23 @@ pub(crate) fn sdre_err(e: sdre::SdreError) -> PyErr {
         | E::NotPositiveSemidefinite { .. }
         | E::SNotPositiveSemidefinite
         | E::InvalidTimeToGo { .. }
+        | E::InvalidSamplePeriod { .. }
+        | E::SingularDescriptor { .. }
         | E::InvalidSetting { .. } => Kind::InvalidInput,
         E::NotStabilisable { .. } => Kind::NotStabilisable,
         E::NotDetectable { .. } => Kind::NotDetectable,
-        E::ClosedLoopNotHurwitz { .. } | E::FiniteEscape { .. } => Kind::Riccati,
+        E::ClosedLoopNotHurwitz { .. }
+        | E::ClosedLoopNotSchurStable { .. }
+        | E::SingularGainMatrix { .. }
+        | E::FiniteEscape { .. } => Kind::Riccati,
         E::NearImaginaryAxis { .. } => Kind::NearImaginaryAxis,
+        E::NearUnitCircle { .. } => Kind::NearUnitCircle,
         E::PsaDiverged { .. } => Kind::PsaDiverged,
         E::NoConvergence { .. }
         | E::IllConditioned { .. }
         | E::ResidualTooLarge { .. }
         | E::SingularSylvester { .. }
+        | E::SingularStein { .. }
         | E::SchurFailed { .. } => Kind::Solver,
     };
     err(kind, python_message(&e))
@@ -212,7 +231,8 @@ fn python_message(e: &sdre::SdreError) -> String {
         E::ResidualTooLarge { residual, tol } => format!(
             "the computed solution has relative residual {residual:.3e} above the tolerance \
              {tol:.3e}: the equation is too ill-conditioned for this tolerance (pass \
-             residual_tol={:.1e} or larger to cooparm.care only if that accuracy is acceptable)",
+             residual_tol={:.1e} or larger to cooparm.care / cooparm.dare only if that \
+             accuracy is acceptable)",
             residual * 1.01
         ),
         E::NearImaginaryAxis { re, im, margin } => format!(
@@ -221,6 +241,18 @@ fn python_message(e: &sdre::SdreError) -> String {
              (check stabilisability of (A, B) and detectability of (Q, A) at that frequency; \
              a smaller axis_margin= of cooparm.care accepts closer eigenvalues with fewer \
              correct digits)"
+        ),
+        E::NearUnitCircle {
+            re,
+            im,
+            modulus,
+            margin,
+        } => format!(
+            "the symplectic pencil has the eigenvalue {re:.3e} + {im:.3e}i (modulus \
+             {modulus:.12}) within {margin:.3e} of the unit circle: no stabilising solution can \
+             be separated in double precision (check stabilisability of (A, B) and \
+             detectability of (Q, A) at that frequency; a smaller axis_margin= of cooparm.dare \
+             accepts closer eigenvalues with fewer correct digits)"
         ),
         E::NoConvergence {
             method,

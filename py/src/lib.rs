@@ -30,6 +30,12 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(solvers::care, m)?)?;
     m.add_function(wrap_pyfunction!(solvers::care_residual, m)?)?;
     m.add_function(wrap_pyfunction!(solvers::care_settings, m)?)?;
+    m.add_function(wrap_pyfunction!(solvers::dare, m)?)?;
+    m.add_function(wrap_pyfunction!(solvers::dare_residual, m)?)?;
+    m.add_function(wrap_pyfunction!(solvers::lqr, m)?)?;
+    m.add_function(wrap_pyfunction!(solvers::dlqr, m)?)?;
+    m.add_function(wrap_pyfunction!(solvers::discretise_zoh, m)?)?;
+    m.add_function(wrap_pyfunction!(solvers::dlyap, m)?)?;
     m.add_function(wrap_pyfunction!(solvers::lyap, m)?)?;
     m.add_function(wrap_pyfunction!(solvers::sylvester, m)?)?;
     m.add_function(wrap_pyfunction!(solvers::expm, m)?)?;

@@ -12,7 +12,7 @@ Equations I: Continuous-Time Case", TU Chemnitz-Zwickau SPC 95_23, 1995.
 Each entry: (SciPy's test index, CAREX number, a, b, q, r, SciPy's
 ``min_decimal`` for that index (None where SciPy gives none), SciPy's
 known-failure reason or None). The arrays are SciPy's, unchanged; the
-convention translation to cooparm lives in ``test_care_cases.py``.
+convention translation to cooparm lives in ``conventions.py``.
 """
 
 import numpy as np

@@ -31,8 +31,7 @@ def test_tree():
     lambda: cooparm.sylvester(I2, np.eye(3), np.ones((3, 2))),
     lambda: cooparm.expm(np.ones((2, 3))),
     lambda: cooparm.expm(np.ones((2, 2, 2))),
-    lambda: cooparm.expm(np.zeros((0, 0))),                    # empty
-    lambda: cooparm.care(A, np.zeros((2, 0)), I2, np.zeros((0, 0))),
+    lambda: cooparm.care(A, np.zeros((2, 0)), I2, np.zeros((0, 0))),  # states, no input
     lambda: cooparm.psa_series(A, B, I2, [[1]], np.eye(3)),     # dA0 size mismatch
     lambda: cooparm.finite_horizon_gain(A, B, I2, [[1]], np.eye(3), 1.0),
     lambda: cooparm.Robot.scout().mass_matrix(np.zeros(5)),

@@ -7,17 +7,8 @@ import numpy as np
 import pytest
 
 import cooparm
+from conventions import to_cooparm
 from scipy_carex_cases import CASES, NPZ_CASES
-
-
-def to_cooparm(a, b, q, r):
-    """The one place of convention translation. SciPy's
-    ``solve_continuous_are(a, b, q, r)`` solves ``a'X + X a - X b r^-1 b' X + q = 0``,
-    cooparm's ``care(A, B, Q, R)`` the same equation with the same argument
-    order; SciPy also takes integer arrays and a scalar ``r``, cooparm takes
-    float64 2-D arrays."""
-    f = lambda m: np.atleast_2d(np.asarray(m, dtype=np.float64))  # noqa: E731
-    return f(a), f(b), f(q), f(r)
 
 
 def scipy_residual(X, a, b, q, r):

@@ -276,6 +276,22 @@ where
     /// subsystems when the problem has them, else whole. The solution is
     /// left in `self.K`.
     pub(crate) fn run(&mut self, p: &RiccatiProblem<D>, start: Start<'_, D>) -> Result<CareReport> {
+        if self.n == 0 {
+            // No states: the empty K, vacuously verified.
+            self.warm = true;
+            return Ok(CareReport {
+                method: CareMethod::Sda,
+                iterations: 0,
+                refinement_steps: 0,
+                residual: 0.0,
+                asymmetry: 0.0,
+                stability: StabilityCertificate::Lyapunov,
+                fell_back: false,
+                gamma: None,
+                subsystems: 1,
+                norms: [0.0; 4],
+            });
+        }
         if self.decouple && self.n > 1 {
             let settings = self.settings;
             let split = self.split.get_or_insert_with(|| Blocks::new(p.n()));

@@ -595,6 +595,30 @@ pub(crate) fn diagnose<D: StateDim>(A: &Mat<D>, S: &Mat<D>, Q: &Mat<D>) -> Optio
 where
     DefaultAllocator: StateAlloc<D>,
 {
+    diagnose_at(A, S, Q, false)
+}
+
+/// [`diagnose`] for the DARE: an uncontrollable mode with `|lambda| >= 1`
+/// is `NotStabilisable`, an unobservable mode on the unit circle
+/// `NotDetectable`. `S` is any positive semidefinite matrix with the range
+/// of `B` (e.g. `B B'`).
+pub(crate) fn diagnose_discrete<D: StateDim>(
+    A: &Mat<D>,
+    S: &Mat<D>,
+    Q: &Mat<D>,
+) -> Option<SdreError>
+where
+    DefaultAllocator: StateAlloc<D>,
+{
+    diagnose_at(A, S, Q, true)
+}
+
+/// The PBH diagnosis with the stability boundary of continuous time
+/// (`Re lambda = 0`) or of discrete time (`|lambda| = 1`).
+fn diagnose_at<D: StateDim>(A: &Mat<D>, S: &Mat<D>, Q: &Mat<D>, discrete: bool) -> Option<SdreError>
+where
+    DefaultAllocator: StateAlloc<D>,
+{
     // Balanced (a diagonal similarity D^-1 A D, with S -> D^-1 S D^-1 and
     // Q -> D Q D): neither the eigenvalues nor (un)controllability and
     // (un)observability change, but a badly scaled A has its eigenvalues
@@ -619,8 +643,14 @@ where
     // badly scaled state basis inflates without moving any eigenvalue).
     let rho = eig.iter().fold(0.0f64, |r, l| r.max(l.norm()));
     let tol_axis = AXIS_TOL * rho.max(f64::MIN_POSITIVE);
+    // Signed distance to the boundary, positive on the unstable side.
+    let (beyond, tol): (fn(&Complex<f64>) -> f64, f64) = if discrete {
+        (|l| l.norm() - 1.0, AXIS_TOL)
+    } else {
+        (|l| l.re, tol_axis)
+    };
     for lambda in eig.iter() {
-        if lambda.re >= -tol_axis {
+        if beyond(lambda) >= -tol {
             let sigma = pbh_sigma(A, S, *lambda, false);
             if sigma <= PBH_TOL {
                 return Some(SdreError::NotStabilisable {
@@ -630,7 +660,7 @@ where
                 });
             }
         }
-        if lambda.re.abs() <= tol_axis {
+        if beyond(lambda).abs() <= tol {
             let sigma = pbh_sigma(A, Q, *lambda, true);
             if sigma <= PBH_TOL {
                 return Some(SdreError::NotDetectable {

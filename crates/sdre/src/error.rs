@@ -47,7 +47,8 @@ pub enum SdreError {
         "S = B R^-1 B' is not positive semidefinite: build S from B and a positive definite R"
     )]
     SNotPositiveSemidefinite,
-    /// (A, B) has an uncontrollable eigenvalue in the closed right half plane.
+    /// (A, B) has an uncontrollable eigenvalue in the closed right half
+    /// plane (CARE), or on or outside the unit circle (DARE).
     #[error("(A, B) is not stabilisable: the eigenvalue {re:.6e} + {im:.6e}i of A is (numerically) uncontrollable (PBH relative singular value {sigma:.2e}); no stabilising gain exists, add or rescale inputs acting on this mode")]
     NotStabilisable {
         /// Real part of the eigenvalue.
@@ -57,8 +58,9 @@ pub enum SdreError {
         /// Smallest singular value of [A - lambda I, S] relative to the matrix norms.
         sigma: f64,
     },
-    /// (A, Q) has an unobservable eigenvalue on the imaginary axis.
-    #[error("(Q, A) is not detectable: the eigenvalue {re:.6e} + {im:.6e}i of A on the imaginary axis is unobserved by Q (PBH relative singular value {sigma:.2e}); no stabilising solution exists, weight this mode in Q")]
+    /// (A, Q) has an unobservable eigenvalue on the stability boundary:
+    /// the imaginary axis (CARE) or the unit circle (DARE).
+    #[error("(Q, A) is not detectable: the eigenvalue {re:.6e} + {im:.6e}i of A on the stability boundary (the imaginary axis for the CARE, the unit circle for the DARE) is unobserved by Q (PBH relative singular value {sigma:.2e}); no stabilising solution exists, weight this mode in Q")]
     NotDetectable {
         /// Real part of the eigenvalue.
         re: f64,
@@ -151,6 +153,55 @@ pub enum SdreError {
         name: &'static str,
         /// What is wrong with it.
         reason: &'static str,
+    },
+    /// The symplectic pencil of a DARE has an eigenvalue within `margin`
+    /// of the unit circle (or not n eigenvalues inside it): the stabilising
+    /// solution does not exist or cannot be separated in double precision.
+    /// `margin = Settings::axis_margin` on the modulus.
+    #[error("the symplectic pencil has the eigenvalue {re:.3e} + {im:.3e}i (modulus {modulus:.12}) within {margin:.3e} of the unit circle: no stabilising solution can be separated in double precision (check stabilisability of (A, B) and detectability of (Q, A) at that frequency; lowering the field axis_margin of sdre::Settings accepts closer eigenvalues with fewer correct digits)")]
+    NearUnitCircle {
+        /// Real part of the eigenvalue nearest the circle.
+        re: f64,
+        /// Its imaginary part.
+        im: f64,
+        /// Its modulus.
+        modulus: f64,
+        /// The margin in force on the modulus.
+        margin: f64,
+    },
+    /// The computed DARE gain does not make `A - B K` Schur stable.
+    #[error("the closed-loop matrix A - B K has spectral radius {spectral_radius:.6e} >= 1: no stabilising solution was found; check stabilisability of (A, B) and detectability of (Q, A)")]
+    ClosedLoopNotSchurStable {
+        /// Largest eigenvalue modulus of `A - B K` (of `E^-1 (A - B K)` with a descriptor `E`).
+        spectral_radius: f64,
+    },
+    /// A discrete Lyapunov (Stein) equation has (numerically) no unique solution.
+    #[error("the discrete Lyapunov/Stein equation is singular: two eigenvalues have a product of (nearly) one (pivot {pivot:.3e}); for A X A' - X + Q = 0 the matrix A must have no eigenvalue pair with lambda_i lambda_j = 1 (e.g. be Schur stable, every |lambda| < 1)")]
+    SingularStein {
+        /// Smallest pivot met in the small block solve (relative).
+        pivot: f64,
+    },
+    /// The descriptor matrix E is singular or too ill-conditioned for the
+    /// reduction by `E^-1` (`descriptor.rs`).
+    #[error("E is singular or ill-conditioned (reciprocal 1-norm condition {rcond:.3e}, below {min_rcond:.1e}): descriptor equations are solved by reduction with E^-1, which needs a well-conditioned E; a singular E (infinite generalised eigenvalues) is not supported")]
+    SingularDescriptor {
+        /// Reciprocal 1-norm condition number of E.
+        rcond: f64,
+        /// The smallest accepted.
+        min_rcond: f64,
+    },
+    /// `R + B' X B` of the DARE (the matrix its gain inverts) is singular
+    /// at the computed solution.
+    #[error("R + B' X B is numerically singular at the solution (reciprocal condition {rcond:.3e}): the DARE gain (R + B' X B)^-1 (B' X A + S') does not exist; R must make R + B' X B positive definite (e.g. R > 0)")]
+    SingularGainMatrix {
+        /// Reciprocal condition estimate of `R + B' X B`.
+        rcond: f64,
+    },
+    /// A sampling period is negative, zero or not finite.
+    #[error("sampling period dt = {dt} is invalid: it must be finite and > 0 (seconds)")]
+    InvalidSamplePeriod {
+        /// The value passed.
+        dt: f64,
     },
 }
 

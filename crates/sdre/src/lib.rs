@@ -14,6 +14,15 @@
 //!                           A_cl0' K_n + K_n A_cl0 = -(K_{n-1} dA + dA' K_{n-1} - sum_{m=1}^{n-1} K_m S_0 K_{n-m})
 //! ```
 //!
+//! and, for SciPy and python-control users and the discrete-time design:
+//!
+//! ```text
+//! general CARE:   A'X E + E'X A - (E'X B + S) R^-1 (B'X E + S') + Q = 0
+//! DARE:           A'X A - E'X E - (A'X B + S)(R + B'X B)^-1 (B'X A + S') + Q = 0
+//! dlyap / stein:  A X A' - X + Q = 0,   A X B' - X + C = 0
+//! zero-order hold: exp([[A, B], [0, 0]] dt) = [[A_d, B_d], [0, I]]
+//! ```
+//!
 //! # What is here, and why this method
 //!
 //! | module | job | method |
@@ -24,6 +33,14 @@
 //! | `sda` | cold CARE (eq. 6) without an initial guess | structure-preserving doubling (Chu, Fan, Lin 2005) |
 //! | `newton_kleinman` | warm CARE from the last control step's K | Kleinman 1968 + exact line search (Benner, Byers 1998) |
 //! | [`mod@lyapunov`] | Lyapunov (eq. 11, Newton steps, PSA terms) and Sylvester | Bartels-Stewart on the real Schur form, with a reusable factorisation |
+//! | [`care_descriptor`] | CARE with E and S ([`care_general`]) | exact reduction to eq. 6 (`E^-1`, `A - B R^-1 S'`), verified on the general equation |
+//! | [`dare`](mod@dare) | DARE with E and S ([`DareSolver`]) | SDA on the standard symplectic form (shifted for a singular R), independent subsystems apart |
+//! | `symplectic_schur` | reference DARE when the SDA does not apply | extended symplectic pencil, compressed, Cayley-transformed, ordered real Schur form |
+//! | `hewer` | DARE residual, gain and Newton refinement | Hewer 1971 in defect-correction form, each step a Stein solve |
+//! | [`stein`](mod@stein) | discrete Lyapunov / Stein equations ([`dlyap`], [`stein()`]) | Bartels-Stewart on the real Schur form, reusable factorisation |
+//! | [`descriptor`] | the E conditioning rule, Lyapunov equations with E | reduction by `E^-1` (rcond >= [`DESCRIPTOR_RCOND_MIN`]) |
+//! | [`lqr`](mod@lqr) | [`lqr()`], [`dlqr`]: python-control's `(K, S, E)` | the general CARE / DARE, eigenvalues of `A - B K` |
+//! | [`discretise`] | exact zero-order hold of an SDC pair ([`Zoh`]) | the block-matrix exponential (Van Loan 1978) |
 //! | `hamiltonian_schur` | reference CARE when the SDA gives no verified answer | ordered real Schur form of the Hamiltonian (Laub 1979), symplectic balancing |
 //! | `schur` | real Schur form | Householder Hessenberg + Francis double-shift QR |
 //! | `schur_reorder` | stable eigenvalues first in a real Schur form | swaps of adjacent 1x1 / 2x2 blocks (Bai, Demmel 1993) |
@@ -104,10 +121,14 @@
 
 mod blas1;
 mod care;
+pub mod care_descriptor;
 pub mod checks;
 mod cholesky;
+pub mod dare;
 mod decoupling;
+pub mod descriptor;
 pub mod dims;
+pub mod discretise;
 pub mod error;
 pub mod expm;
 mod expm_triangular;
@@ -115,6 +136,8 @@ pub mod finite_horizon;
 mod fixed_size;
 mod gemm;
 mod hamiltonian_schur;
+mod hewer;
+pub mod lqr;
 mod lu;
 pub mod lyapunov;
 mod newton_kleinman;
@@ -125,15 +148,28 @@ mod schur_reorder;
 mod sda;
 mod settings;
 pub mod smith;
+pub mod stein;
+mod symplectic_schur;
 mod verify;
 
 pub use care::{care, CareMethod, CareReport, CareSolution, CareSolver};
+pub use care_descriptor::{
+    care_general, care_general_residual, DescriptorCareReport, DescriptorCareSolution,
+};
 pub use checks::{care_residual, check_psd, max_real_eigenvalue, StabilityCertificate};
+pub use dare::{
+    dare, dare_general, dare_residual, DareMethod, DareProblem, DareReport, DareSolution,
+    DareSolver, DiscreteStability,
+};
+pub use descriptor::{dlyap_descriptor, lyap_descriptor, DESCRIPTOR_RCOND_MIN};
 pub use dims::{InputAlloc, Mat, StateAlloc, StateDim};
+pub use discretise::{discretise_zoh, Zoh};
 pub use error::{Result, SdreError};
 pub use expm::{expm, Expm};
 pub use finite_horizon::{FiniteHorizon, FiniteHorizonGain};
+pub use lqr::{dlqr, lqr, Lqr};
 pub use lyapunov::{lyapunov, sylvester, LyapunovSolver};
 pub use problem::RiccatiProblem;
 pub use psa::{PsaGeneral, PsaResult, PsaSeries, PsaSettings, PsaStatus};
 pub use settings::Settings;
+pub use stein::{dlyap, stein, SteinSolver};

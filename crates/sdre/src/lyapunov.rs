@@ -26,7 +26,7 @@ use nalgebra::allocator::Allocator;
 use nalgebra::{DMatrix, DefaultAllocator, Dyn, OMatrix, OVector, U1};
 
 /// Diagonal block starts and sizes of an upper quasi-triangular `p x p` slice.
-fn blocks(t: &[f64], p: usize, out: &mut [(usize, usize)]) -> usize {
+pub(crate) fn blocks(t: &[f64], p: usize, out: &mut [(usize, usize)]) -> usize {
     let mut i = 0;
     let mut k = 0;
     while i < p {
@@ -587,6 +587,9 @@ where
         check_shape("C", C, n, n)?;
         check_shape("X", X, n, n)?;
         check_finite("C", C)?;
+        if n == 0 {
+            return Ok(());
+        }
         // Decoupled A and a right-hand side with the same blocks: solve
         // block by block (the solution has the blocks' structure).
         if let Some(split) = self.split.as_mut() {
@@ -690,6 +693,9 @@ where
     check_finite("A", A)?;
     check_finite("B", B)?;
     check_finite("C", C)?;
+    if n == 0 || m == 0 {
+        return Ok(C.clone());
+    }
     let (V, Sa) = schur(A.transpose(), "A' (Sylvester)")?;
     let (W, Tb) = schur(B.clone(), "B (Sylvester)")?;
     let mut Y = V.tr_mul(C) * &W;

@@ -28,6 +28,10 @@
 //! the Hamiltonian's eigenvalue moduli — from one LU of the 2n x 2n Hamiltonian
 //! (into a buffer owned by the workspace).
 //!
+//! The doubling itself ([`doubling`]) is the discrete-time algorithm: the
+//! DARE in standard form starts it at `(A, G, H)` directly
+//! ([`start_discrete`], `dare.rs`).
+//!
 //! Why SDA rather than a Hamiltonian Schur method or the sign function: it
 //! works on n x n blocks only (the sign function iterates on 2n x 2n), needs
 //! no eigenvalue reordering (which neither nalgebra nor faer provides), and
@@ -216,6 +220,38 @@ where
             rcond: worst,
         });
     }
+    doubling(max_iter, tol, w, K)
+}
+
+/// Set the doubling's start to `A_0 = A`, `G_0 = G`, `H_0 = H` (symmetric,
+/// `G, H >= 0` for the convergence theory): the standard symplectic form
+/// `X = A' X (I + G X)^-1 A + H` of a discrete-time Riccati equation,
+/// which needs no Cayley step (`dare.rs`).
+pub(crate) fn start_discrete<D: StateDim>(A: &Mat<D>, G: &Mat<D>, H: &Mat<D>, w: &mut SdaWork<D>)
+where
+    DefaultAllocator: StateAlloc<D>,
+{
+    w.ak.copy_from(A);
+    w.gk.copy_from(G);
+    w.hk.copy_from(H);
+    symmetrize(&mut w.gk);
+    symmetrize(&mut w.hk);
+}
+
+/// The doubling steps from the start in `w` (`A_0, G_0, H_0`) until the
+/// relative change of `H_k` is below `tol`; `K` receives `H_k` and the
+/// step count and last change are returned.
+pub(crate) fn doubling<D: StateDim>(
+    max_iter: usize,
+    tol: f64,
+    w: &mut SdaWork<D>,
+    K: &mut Mat<D>,
+) -> Result<(usize, f64)>
+where
+    DefaultAllocator: StateAlloc<D>,
+{
+    let n = K.nrows();
+    let piv = w.piv.as_mut_slice();
     let mut last_change = f64::INFINITY;
     let mut stalled = 0;
     for k in 1..=max_iter {

@@ -1,14 +1,16 @@
 //! For a fixed size (`Const<12>`, the Scout problem) the control-loop calls
 //! allocate nothing once their workspaces exist: a counting global allocator
 //! watches cold and warm CARE solves, the finite-horizon gain, expm, the
-//! Lyapunov solver and both PSA evaluations.
+//! Lyapunov solver, both PSA evaluations, and the discrete-time chain
+//! (zero-order hold of the pair, the DARE with its Newton step, the Stein
+//! solver).
 #![allow(clippy::unwrap_used)]
 #![allow(non_snake_case)]
 
-use nalgebra::{SMatrix, U12};
+use nalgebra::{SMatrix, U12, U6};
 use sdre::{
-    CareSolver, Expm, FiniteHorizon, LyapunovSolver, PsaGeneral, PsaSeries, PsaSettings,
-    RiccatiProblem, Settings,
+    CareSolver, DareProblem, DareSolver, Expm, FiniteHorizon, LyapunovSolver, PsaGeneral,
+    PsaSeries, PsaSettings, RiccatiProblem, Settings, SteinSolver, Zoh,
 };
 use test_support::scout::{damping_block, perturbed, scout_sdc, PSA_SERIES};
 
@@ -36,6 +38,14 @@ fn control_loop_calls_do_not_allocate() {
     let (mut X, mut Y, mut Kp) = (M12::zeros(), M12::zeros(), M12::zeros());
     let F = M12::zeros();
     let A3 = A + dA0 * 0.01;
+    let mut zoh = Zoh::new(12, 6);
+    let (mut Ad, mut Bd) = (M12::zeros(), SMatrix::<f64, 12, 6>::zeros());
+    zoh.discretise(&A, &B, 1e-3, &mut Ad, &mut Bd).unwrap();
+    let mut pd = DareProblem::new(&Ad, &Bd, &Q, &R).unwrap();
+    let mut dare = DareSolver::<U12, U6>::new(12, 6, Settings::default()).unwrap();
+    let Kd = dare.solve(&pd).unwrap().K;
+    let Adcl = Ad - Bd * Kd;
+    let mut stein = SteinSolver::new(&Adcl).unwrap();
     let mut acc = 0.0;
     let mut body = |acc: &mut f64, i: usize| {
         let a = if i % 2 == 0 { &A2 } else { &A };
@@ -49,6 +59,11 @@ fn control_loop_calls_do_not_allocate() {
         lyap.solve_into(&C, &mut X).unwrap();
         series.eval_into(0.3, &mut Kp).unwrap();
         *acc += general.eval(&A3, None).unwrap().K[(0, 0)] + X[(0, 0)] + Y[(0, 0)] + Kp[(0, 0)];
+        zoh.discretise(a, &B, 1e-3, &mut Ad, &mut Bd).unwrap();
+        pd.set_pair(&Ad, &Bd).unwrap();
+        *acc += dare.solve(&pd).unwrap().X[(0, 0)];
+        stein.refactor(&Adcl).unwrap();
+        stein.solve_into(&C, &mut X).unwrap();
     };
     body(&mut acc, 0); // warm-up: nothing lazily allocated may hide in the first call
     let n = test_support::allocations_in(|| {

@@ -5,8 +5,12 @@ float64 arrays. Every function accepts any array-like of the right shape.
 Units are SI, angles radians.
 
 Solvers (crate ``sdre``)
-    :func:`care`, :func:`lyap`, :func:`sylvester`, :func:`expm`,
+    :func:`care`, :func:`dare`, :func:`lqr`, :func:`dlqr`, :func:`lyap`,
+    :func:`dlyap`, :func:`sylvester`, :func:`expm`, :func:`discretise_zoh`,
     :func:`finite_horizon_gain`, :func:`psa_series`, :func:`psa_general`.
+    Arrays of any real dtype (integer, float32, ...) are converted to
+    float64; results are float64 (SciPy keeps float32; cooparm does not).
+    Empty (0 x 0) problems give empty answers.
 Model (crate ``scout-dyn``)
     :class:`Robot` (``Robot.scout()``, ``Robot.from_urdf(...)``), :data:`SCOUT_URDF`.
 Scenario (crate ``dlcc``)
@@ -15,7 +19,8 @@ Scenario (crate ``dlcc``)
 Errors
     :class:`CooparmError` and its subclasses; input errors also derive from
     :class:`ValueError`, a missing recording from :class:`FileNotFoundError`.
-    Warnings: :class:`CooparmWarning` (:class:`NearImaginaryAxisWarning`).
+    Warnings: :class:`CooparmWarning` (:class:`NearImaginaryAxisWarning`,
+    :class:`NearUnitCircleWarning`).
     A complex array (the solvers are real) raises :class:`DTypeError`, also a
     :class:`TypeError`.
 """
@@ -43,6 +48,8 @@ from ._core import (
     ModelError,
     NearImaginaryAxisError,
     NearImaginaryAxisWarning,
+    NearUnitCircleError,
+    NearUnitCircleWarning,
     NonFiniteError,
     NotDetectableError,
     NotStabilisableError,
@@ -58,6 +65,9 @@ from ._core import (
     __version__,
     care_residual,
     care_settings,
+    dare_residual,
+    discretise_zoh,
+    dlyap,
     expm,
     finite_horizon_gain,
     lyap,
@@ -73,7 +83,9 @@ __all__ = [
     "RiccatiError", "NotStabilisableError", "NotDetectableError", "NearImaginaryAxisError",
     "SolverError", "PsaDivergedError", "ConfigError", "SimulationError", "RecordingError",
     "RecordingNotFoundError", "CooparmWarning", "NearImaginaryAxisWarning", "DTypeError",
-    "care", "care_settings", "care_residual", "lyap", "sylvester", "expm", "finite_horizon_gain",
+    "NearUnitCircleError", "NearUnitCircleWarning",
+    "care", "care_settings", "care_residual", "dare", "dare_residual", "lqr", "dlqr", "lyap",
+    "dlyap", "sylvester", "expm", "discretise_zoh", "finite_horizon_gain",
     "psa_series", "psa_general", "PsaSeries", "PsaGeneral",
     "Robot", "simulate", "dlcc", "physical_limit", "default_config", "config_to_toml",
     "read_mcap",
@@ -82,20 +94,57 @@ __all__ = [
 ConfigLike = Union[None, Mapping[str, Any], str, "os.PathLike[str]"]
 
 
-def care(A, B, Q, R, *, report: bool = False, settings: Optional[Mapping[str, Any]] = None,
+def _merged_settings(settings: Optional[Mapping[str, Any]], **keywords: Any) -> Dict[str, Any]:
+    """The settings dict of a Riccati solve: ``settings``, then every keyword
+    that is not None (a keyword wins over the dict)."""
+    merged: Dict[str, Any] = dict(settings) if settings is not None else {}
+    merged.update({k: v for k, v in keywords.items() if v is not None})
+    return merged
+
+
+def _warn_near_axis(rep: Dict[str, Any]) -> None:
+    near = rep.get("near_axis")
+    if near is not None:
+        warnings.warn(
+            f"the closed loop has the eigenvalue {near['re']:.3e} + {near['im']:.3e}i within "
+            f"{near['margin']:.3e} of the imaginary axis: the solution's stability and accuracy "
+            "are not certified (the Hamiltonian has eigenvalues at the axis to double precision)",
+            NearImaginaryAxisWarning, stacklevel=3)
+
+
+def _warn_near_circle(rep: Dict[str, Any]) -> None:
+    near = rep.get("near_circle")
+    if near is not None:
+        warnings.warn(
+            f"the closed loop has the eigenvalue {near['re']:.3e} + {near['im']:.3e}i of modulus "
+            f"{near['modulus']:.12f}, within {near['margin']:.3e} of the unit circle: the "
+            "solution's stability and accuracy are not certified (the symplectic pencil has "
+            "eigenvalues at the circle to double precision)",
+            NearUnitCircleWarning, stacklevel=3)
+
+
+def care(A, B, Q, R, *, E=None, S=None, report: bool = False,
+         settings: Optional[Mapping[str, Any]] = None,
          residual_tol: Optional[float] = None, newton_tol: Optional[float] = None,
          sda_tol: Optional[float] = None, max_sda_iterations: Optional[int] = None,
          refine_steps: Optional[int] = None, max_warm_iterations: Optional[int] = None,
          axis_margin: Optional[float] = None):
-    """Stabilising solution ``K`` of the CARE (paper eq. 6)::
+    """Stabilising solution ``X`` of the CARE (paper eq. 6 when ``E = I``, ``S = 0``)::
 
-        A' K + K A - K B R^-1 B' K + Q = 0
+        A' X E + E' X A - (E' X B + S) R^-1 (B' X E + S') + Q = 0
 
     ``A`` (n, n), ``B`` (n, m), ``Q`` (n, n) symmetric (indefinite too),
-    ``R`` (m, m) symmetric positive definite. Same equation and answer as
-    ``scipy.linalg.solve_continuous_are(A, B, Q, R)``. The gain is verified
-    (residual, symmetry, ``A - B R^-1 B' K`` Hurwitz with a margin) before it
-    is returned.
+    ``R`` (m, m) symmetric positive definite; keyword-only ``E`` (n, n,
+    well conditioned: reciprocal condition at least 1e-10, else
+    :class:`InvalidInputError`) and ``S`` (n, m). The same equation and
+    answer as ``scipy.linalg.solve_continuous_are(A, B, Q, R, e=E, s=S)``
+    and python-control's ``care(A, B, Q, R, S, E)[0]`` (whose positional
+    order of ``S`` and ``E`` differs from SciPy's: pass them by name
+    here). The gain is ``K = R^-1 (B' X E + S')`` (:func:`lqr` returns it).
+    The answer is verified (residual of this equation, symmetry, the
+    closed loop ``E^-1 (A - B K)`` Hurwitz with a margin) before it is
+    returned. Arrays of any real dtype are converted to float64; 0 x 0
+    input gives a 0 x 0 answer.
 
     Settings (keywords, or the same names as keys of the dict ``settings``;
     a keyword wins over the dict; defaults from :func:`care_settings`):
@@ -107,9 +156,11 @@ def care(A, B, Q, R, *, report: bool = False, settings: Optional[Mapping[str, An
     ``axis_margin`` (margin of the stability certificate relative to the
     closed loop's spectral radius; 0 disables it).
 
-    With ``report=True`` returns ``(K, report)``, ``report`` a dict with
+    With ``report=True`` returns ``(X, report)``, ``report`` a dict with
     ``method`` (``"sda"``, ``"schur"`` or ``"newton_kleinman"``),
-    ``iterations``, ``refinement_steps``, ``residual`` (relative),
+    ``iterations``, ``refinement_steps``, ``residual`` (relative, of the
+    equation as given), ``reduced_residual`` (of the standard CARE that
+    ``E`` and ``S`` reduce to), ``e_rcond`` (None without ``E``),
     ``asymmetry``, ``stability`` (``"lyapunov"``, ``"eigenvalues"`` or
     ``"near_imaginary_axis"``), ``max_real_part`` (None for a Lyapunov
     certificate), ``near_axis`` (None, or ``{"re", "im", "margin"}``),
@@ -127,27 +178,100 @@ def care(A, B, Q, R, *, report: bool = False, settings: Optional[Mapping[str, An
     :class:`NearImaginaryAxisError` (all :class:`RiccatiError`) when no
     stabilising solution exists or can be separated,
     :class:`ShapeError` / :class:`NonFiniteError` / :class:`InvalidInputError`
-    (``ValueError``) for bad input and bad settings, :class:`SolverError` on
-    numerical failure (its message names the keyword that would change the
-    outcome).
+    (``ValueError``) for bad input and bad settings, :class:`DTypeError`
+    (``TypeError``) for complex input, :class:`SolverError` on numerical
+    failure (its message names the keyword that would change the outcome).
     """
-    merged: Dict[str, Any] = dict(settings) if settings is not None else {}
-    for name, value in (("residual_tol", residual_tol), ("newton_tol", newton_tol),
-                        ("sda_tol", sda_tol), ("max_sda_iterations", max_sda_iterations),
-                        ("refine_steps", refine_steps),
-                        ("max_warm_iterations", max_warm_iterations),
-                        ("axis_margin", axis_margin)):
-        if value is not None:
-            merged[name] = value
-    K, rep = _core.care(A, B, Q, R, report=True, settings=merged)
-    near = rep["near_axis"]
-    if near is not None:
-        warnings.warn(
-            f"the closed loop has the eigenvalue {near['re']:.3e} + {near['im']:.3e}i within "
-            f"{near['margin']:.3e} of the imaginary axis: the solution's stability and accuracy "
-            "are not certified (the Hamiltonian has eigenvalues at the axis to double precision)",
-            NearImaginaryAxisWarning, stacklevel=2)
-    return (K, rep) if report else K
+    merged = _merged_settings(
+        settings, residual_tol=residual_tol, newton_tol=newton_tol, sda_tol=sda_tol,
+        max_sda_iterations=max_sda_iterations, refine_steps=refine_steps,
+        max_warm_iterations=max_warm_iterations, axis_margin=axis_margin)
+    X, rep = _core.care(A, B, Q, R, E=E, S=S, report=True, settings=merged)
+    _warn_near_axis(rep)
+    return (X, rep) if report else X
+
+
+def dare(A, B, Q, R, *, E=None, S=None, report: bool = False,
+         settings: Optional[Mapping[str, Any]] = None,
+         residual_tol: Optional[float] = None, newton_tol: Optional[float] = None,
+         sda_tol: Optional[float] = None, max_sda_iterations: Optional[int] = None,
+         refine_steps: Optional[int] = None, axis_margin: Optional[float] = None):
+    """Stabilising solution ``X`` of the discrete-time Riccati equation::
+
+        A' X A - E' X E - (A' X B + S) (R + B' X B)^-1 (B' X A + S') + Q = 0
+
+    ``A`` (n, n), ``B`` (n, m), ``Q`` (n, n) symmetric (indefinite too),
+    ``R`` (m, m) symmetric (singular or indefinite too, as long as
+    ``R + B' X B`` is invertible at the solution); keyword-only ``E``
+    (n, n, well conditioned) and ``S`` (n, m). The same equation and answer
+    as ``scipy.linalg.solve_discrete_are(A, B, Q, R, e=E, s=S)`` and
+    python-control's ``dare(A, B, Q, R, S, E)[0]`` (pass ``S`` and ``E`` by
+    name here). The gain is ``K = (R + B' X B)^-1 (B' X A + S')``
+    (:func:`dlqr` returns it). Verified before it is returned: relative
+    residual of this equation (:func:`dare_residual`), symmetry, and the
+    closed loop ``E^-1 (A - B K)`` Schur stable with a margin (spectral
+    radius below ``1 - margin``, ``margin = max(axis_margin,
+    sqrt(eps ||B K|| / 2))``). Arrays of any real dtype are converted to
+    float64; 0 x 0 input gives a 0 x 0 answer.
+
+    Method: structure-preserving doubling when ``R > 0``, else (or when its
+    answer fails the checks) the ordered Schur form of the Cayley-transformed
+    symplectic pencil; both Newton-refined. Settings: those of :func:`care`
+    (``max_warm_iterations`` does not apply).
+
+    With ``report=True`` returns ``(X, report)``, ``report`` a dict with
+    ``method`` (``"sda"`` or ``"schur"``), ``iterations``,
+    ``refinement_steps``, ``residual``, ``asymmetry``, ``stability``
+    (``"stein"``: Stein's theorem, no eigenvalues computed;
+    ``"eigenvalues"``; ``"near_unit_circle"``), ``spectral_radius`` (None
+    for a Stein certificate), ``near_circle`` (None, or ``{"re", "im",
+    "modulus", "margin"}``) and ``e_rcond`` (None without ``E``). A solution
+    within the margin of the unit circle comes with a
+    :class:`NearUnitCircleWarning`.
+
+    Raises :class:`NotStabilisableError` / :class:`NotDetectableError` /
+    :class:`NearUnitCircleError` / :class:`RiccatiError` when no stabilising
+    solution exists or can be separated, :class:`ShapeError` /
+    :class:`NonFiniteError` / :class:`InvalidInputError` for bad input,
+    :class:`DTypeError` for complex input, :class:`SolverError` on
+    numerical failure.
+    """
+    merged = _merged_settings(
+        settings, residual_tol=residual_tol, newton_tol=newton_tol, sda_tol=sda_tol,
+        max_sda_iterations=max_sda_iterations, refine_steps=refine_steps,
+        axis_margin=axis_margin)
+    X, rep = _core.dare(A, B, Q, R, E=E, S=S, report=True, settings=merged)
+    _warn_near_circle(rep)
+    return (X, rep) if report else X
+
+
+def lqr(A, B, Q, R, N=None, *, report: bool = False):
+    """python-control's ``K, S, E = lqr(A, B, Q, R[, N])``: the gain ``K``
+    (m, n) of ``u = -K x`` minimising ``int x'Qx + u'Ru + 2 x'Nu dt``, the
+    Riccati solution ``S`` (n, n; :func:`care` with ``S=N``) and the
+    closed-loop eigenvalues ``E`` (complex, of ``A - B K``). The
+    state-space-object form of python-control is not offered. With
+    ``report=True`` a fourth element, :func:`care`'s report. Arrays of any
+    real dtype are converted to float64; 0 x 0 input gives empty answers.
+    Warnings and errors as :func:`care`.
+    """
+    K, X, E, rep = _core.lqr(A, B, Q, R, N, report=True)
+    _warn_near_axis(rep)
+    return (K, X, E, rep) if report else (K, X, E)
+
+
+def dlqr(A, B, Q, R, N=None, *, report: bool = False):
+    """python-control's ``K, S, E = dlqr(A, B, Q, R[, N])``: the gain ``K``
+    (m, n) of ``u[k] = -K x[k]`` minimising ``sum x'Qx + u'Ru + 2 x'Nu``,
+    the Riccati solution ``S`` (:func:`dare` with ``S=N``) and the
+    closed-loop eigenvalues ``E`` (complex, of ``A - B K``). With
+    ``report=True`` a fourth element, :func:`dare`'s report. Arrays of any
+    real dtype are converted to float64; 0 x 0 input gives empty answers.
+    Warnings and errors as :func:`dare`.
+    """
+    K, X, E, rep = _core.dlqr(A, B, Q, R, N, report=True)
+    _warn_near_circle(rep)
+    return (K, X, E, rep) if report else (K, X, E)
 
 
 def _to_jsonable(value: Any, key: str = "") -> Any:

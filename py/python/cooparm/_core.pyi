@@ -1,8 +1,9 @@
 """Type stubs of the Rust extension ``cooparm._core`` (pyo3).
 
 Arrays are numpy float64; every argument typed ``ArrayLike`` accepts any
-array-like (lists, tuples, arrays of other real dtypes) of the shape given in the
-docstring; a complex array raises ``DTypeError``. Units are SI, angles radians.
+array-like (lists, tuples, arrays of other real dtypes: integer, float32, ...,
+converted to float64) of the shape given in the docstring; a complex array raises
+``DTypeError``. The solvers take empty (0 x 0) problems. Units are SI, angles radians.
 """
 
 from os import PathLike
@@ -57,27 +58,65 @@ class NearImaginaryAxisWarning(CooparmWarning, RuntimeWarning):
     """A CARE solution's closed loop has an eigenvalue within the certificate's margin of the axis."""
 class DTypeError(CooparmError, TypeError):
     """An array has a dtype cooparm does not take (complex: the solvers are real)."""
+class NearUnitCircleError(RiccatiError):
+    """The DARE's symplectic pencil has an eigenvalue within the certificate's margin of the unit circle."""
+class NearUnitCircleWarning(CooparmWarning, RuntimeWarning):
+    """A DARE solution's closed loop has an eigenvalue within the certificate's margin of the unit circle."""
 
 # --- solvers ------------------------------------------------------------------
-def care(A: ArrayLike, B: ArrayLike, Q: ArrayLike, R: ArrayLike, *, report: bool = False,
+def care(A: ArrayLike, B: ArrayLike, Q: ArrayLike, R: ArrayLike, *, E: Optional[ArrayLike] = None,
+         S: Optional[ArrayLike] = None, report: bool = False,
          settings: Optional[Dict[str, Any]] = None) -> Any:
-    """The extension's CARE: ``settings`` keys are the fields of :func:`care_settings`
-    (the wrapper ``cooparm.care`` takes them as keywords)."""
+    """The extension's CARE ``A'XE + E'XA - (E'XB + S) R^-1 (B'XE + S') + Q = 0``:
+    ``settings`` keys are the fields of :func:`care_settings` (the wrapper ``cooparm.care``
+    takes them as keywords)."""
 def care_settings() -> Dict[str, Any]:
     """The default CARE settings of ``cooparm.care``: ``residual_tol``, ``newton_tol``,
     ``sda_tol``, ``max_sda_iterations``, ``refine_steps``, ``max_warm_iterations``,
-    ``axis_margin`` (the fields of Rust's ``sdre::Settings::one_shot()``)."""
-def care_residual(A: ArrayLike, B: ArrayLike, Q: ArrayLike, R: ArrayLike, K: ArrayLike) -> float:
-    """Relative residual of ``A'K + KA - K B R^-1 B' K + Q`` (the solver's own check)."""
-def lyap(A: ArrayLike, Q: ArrayLike) -> F64:
-    """``X`` with ``A X + X A' + Q = 0`` (python-control's convention; SciPy's
-    ``solve_continuous_lyapunov(A, -Q)``). ``A``, ``Q`` (n, n)."""
+    ``axis_margin`` (the fields of Rust's ``sdre::Settings::one_shot()``; ``cooparm.dare``
+    uses the same)."""
+def care_residual(A: ArrayLike, B: ArrayLike, Q: ArrayLike, R: ArrayLike, K: ArrayLike, *,
+                  E: Optional[ArrayLike] = None, S: Optional[ArrayLike] = None) -> float:
+    """Relative residual of ``A'KE + E'KA - (E'KB + S) R^-1 (B'KE + S') + Q`` (the solver's
+    own check; ``E = I``, ``S = 0`` when not given)."""
+def dare(A: ArrayLike, B: ArrayLike, Q: ArrayLike, R: ArrayLike, *, E: Optional[ArrayLike] = None,
+         S: Optional[ArrayLike] = None, report: bool = False,
+         settings: Optional[Dict[str, Any]] = None) -> Any:
+    """The extension's DARE ``A'XA - E'XE - (A'XB + S)(R + B'XB)^-1 (B'XA + S') + Q = 0``
+    (the wrapper ``cooparm.dare`` takes the settings as keywords and issues the warnings)."""
+def dare_residual(A: ArrayLike, B: ArrayLike, Q: ArrayLike, R: ArrayLike, X: ArrayLike, *,
+                  E: Optional[ArrayLike] = None, S: Optional[ArrayLike] = None) -> float:
+    """Relative residual of ``X`` in the DARE (the solver's own check):
+    ``||res|| / (||Q|| + ||A'XA|| + ||E'XE|| + ||(A'XB + S) K||)``, Frobenius."""
+def lqr(A: ArrayLike, B: ArrayLike, Q: ArrayLike, R: ArrayLike, N: Optional[ArrayLike] = None, *,
+        report: bool = False) -> Any:
+    """``(K, S, E)`` (and the report with ``report=True``) of python-control's ``lqr``."""
+def dlqr(A: ArrayLike, B: ArrayLike, Q: ArrayLike, R: ArrayLike, N: Optional[ArrayLike] = None, *,
+         report: bool = False) -> Any:
+    """``(K, S, E)`` (and the report with ``report=True``) of python-control's ``dlqr``."""
+def lyap(A: ArrayLike, Q: ArrayLike, C: Optional[ArrayLike] = None,
+         E: Optional[ArrayLike] = None) -> F64:
+    """python-control's ``lyap``: ``X`` with ``A X + X A' + Q = 0`` (SciPy's
+    ``solve_continuous_lyapunov(A, -Q)``); with ``C`` (n, m) the Sylvester equation
+    ``A X + X Q + C = 0`` (``Q`` (m, m)); with ``E`` (n, n, well conditioned) the generalised
+    ``A X E' + E X A' + Q = 0``. ``C`` and ``E`` together raise :class:`InvalidInputError`."""
+def dlyap(A: ArrayLike, Q: ArrayLike, C: Optional[ArrayLike] = None,
+          E: Optional[ArrayLike] = None) -> F64:
+    """python-control's ``dlyap``: ``X`` with ``A X A' - X + Q = 0`` (SciPy's
+    ``solve_discrete_lyapunov(A, Q)``); with ``C`` (n, m) the Stein equation
+    ``A X Q' - X + C = 0`` (``Q`` (m, m)); with ``E`` (n, n, well conditioned) the generalised
+    ``A X A' - E X E' + Q = 0``. Singular (``SolverError``) when two eigenvalues have
+    ``lambda_i mu_j = 1``."""
 def sylvester(A: ArrayLike, B: ArrayLike, C: ArrayLike) -> F64:
-    """``X`` (n, m) with ``A X + X B = C`` (SciPy's ``solve_sylvester``). ``A`` (n, n), ``B`` (m, m)."""
+    """``X`` (n, m) with ``A X + X B = C`` (SciPy's ``solve_sylvester``). ``A`` (n, n), ``B`` (m, m);
+    n or m may be 0."""
 def expm(A: ArrayLike) -> F64:
     """Matrix exponential ``e^A`` (Al-Mohy and Higham 2009 scaling and squaring, Padé 3..13;
     exact diagonal of a triangular ``A``). ``A`` (n, n), real: a complex array raises
     :class:`DTypeError` (as does every array argument of cooparm)."""
+def discretise_zoh(A: ArrayLike, B: ArrayLike, dt: float) -> Tuple[F64, F64]:
+    """Exact zero-order-hold discretisation over ``dt > 0`` s: ``(A_d, B_d)`` from
+    ``expm([[A, B], [0, 0]] dt)`` (``scipy.signal.cont2discrete(..., method="zoh")``)."""
 def finite_horizon_gain(A: ArrayLike, B: ArrayLike, Q: ArrayLike, R: ArrayLike, F: ArrayLike,
                         tau: float) -> Tuple[F64, F64, F64]:
     """Finite-horizon SDDRE gain (eqs 5, 8-12): ``(K, K_dot, K_ss)`` at time to go
