@@ -179,6 +179,10 @@ pub fn simulate(
         let mut meta = std::collections::BTreeMap::new();
         meta.insert("controller".to_string(), kind.name().to_string());
         meta.insert("timing".to_string(), timing.name().to_string());
+        meta.insert(
+            "design".to_string(),
+            scenario.config.controller.design.name().to_string(),
+        );
         meta.insert("payload_kg".to_string(), format!("{mass}"));
         meta.insert("cancelled".to_string(), outcome.cancelled.to_string());
         rec.metadata("run", meta)?;
@@ -258,6 +262,10 @@ pub fn dlcc(config_file: Option<&Path>, out: Option<&Path>) -> anyhow::Result<()
                 }
                 let mut meta = std::collections::BTreeMap::new();
                 meta.insert("cancelled".to_string(), "true".to_string());
+                meta.insert(
+                    "design".to_string(),
+                    config.controller.design.name().to_string(),
+                );
                 rec.metadata("run", meta)?;
                 let written = rec.finish()?;
                 eprintln!(
@@ -302,6 +310,13 @@ pub fn dlcc(config_file: Option<&Path>, out: Option<&Path>) -> anyhow::Result<()
                 }
             }
         }
+        let mut meta = std::collections::BTreeMap::new();
+        meta.insert("cancelled".to_string(), "false".to_string());
+        meta.insert(
+            "design".to_string(),
+            config.controller.design.name().to_string(),
+        );
+        rec.metadata("run", meta)?;
         let written = rec.finish()?;
         say!("wrote {}", written.display());
     }

@@ -188,6 +188,7 @@ pub(crate) fn simulate<'py>(
     let d = PyDict::new(py);
     d.set_item("controller", kind.name())?;
     d.set_item("timing", timing.name())?;
+    d.set_item("design", scenario.config.controller.design.name())?;
     d.set_item("payload", mass)?;
     d.set_item("joint_names", scenario.robot.joint_names())?;
     let ees: Vec<&str> = scenario
@@ -223,6 +224,7 @@ pub(crate) fn run_dlcc<'py>(
         let d = PyDict::new(py);
         d.set_item("controller", &r.controller)?;
         d.set_item("timing", &r.timing)?;
+        d.set_item("design", config.controller.design.name())?;
         d.set_item("dlcc", r.dlcc)?;
         d.set_item("reached_max", r.reached_max)?;
         d.set_item("failure", failure(py, &r.failure)?)?;

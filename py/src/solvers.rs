@@ -257,6 +257,7 @@ fn dare_report_dict<'py>(py: Python<'py>, r: &sdre::DareReport) -> PyResult<Boun
         match r.method {
             DareMethod::Sda => "sda",
             DareMethod::Schur => "schur",
+            DareMethod::Newton => "newton",
         },
     )?;
     d.set_item("iterations", r.iterations)?;

@@ -264,3 +264,21 @@ def test_a_bad_name_gives_one_message_everywhere(tmp_path):
     p = subprocess.run([str(cli()), "config", "--check", str(bad)], capture_output=True,
                        text=True, timeout=60)
     assert p.returncode != 0 and message in p.stderr, p.stderr
+
+
+def test_discrete_design_is_taken_from_the_configuration():
+    """``controller.design`` reaches the run through the one configuration:
+    the SDRE with Table IV's weights leaves the 1 cm tolerance in the sampled
+    1 kHz loop with the paper's continuous-time gain and stays within it with
+    the discrete-time (DARE) gain; a bad name lists the accepted ones."""
+    base = {"simulation": {"control": "sampled"}}
+    cont = cooparm.simulate(base, controller="sdre", payload=0.0)
+    disc = cooparm.simulate({**base, "controller": {"design": "discrete"}},
+                            controller="sdre", payload=0.0)
+    assert (cont["design"], disc["design"]) == ("continuous", "discrete")
+    assert cont["timing"] == disc["timing"] == "sampled"
+    assert max(cont["max_error"]) > 0.01
+    assert max(disc["max_error"]) < 0.01
+    with pytest.raises(cooparm.ConfigError) as e:
+        cooparm.simulate({"controller": {"design": "hybrid"}})
+    assert "gain design must be one of 'continuous', 'discrete' (got 'hybrid')" in str(e.value)

@@ -4,15 +4,15 @@
 
 use nalgebra::{Matrix3, SMatrix};
 use osmc::{
-    Controller, GainSource, Horizon, Joints, Osmc, PsaForm, Sdre, Settings, Switching,
+    Controller, Design, GainSource, Horizon, Joints, Osmc, PsaForm, Sdre, Settings, Switching,
     UncertaintyBounds,
 };
 use rayon::prelude::*;
 use scout_dyn::{LoadDistribution, Robot};
 
 use crate::config::{
-    Config, ControlTiming, ControllerChoice, GainChoice, HorizonChoice, SwitchingChoice,
-    TorqueCriterion,
+    Config, ControlTiming, ControllerChoice, DesignChoice, GainChoice, HorizonChoice,
+    SwitchingChoice, TorqueCriterion,
 };
 use crate::error::Result;
 use crate::path::JointReference;
@@ -91,12 +91,21 @@ impl Scenario {
             Q: diag::<12>(&c.q),
             load_weights: [diag::<3>(&c.qbar_right), diag::<3>(&c.qbar_left)],
             gain,
-            horizon: match c.horizon {
-                HorizonChoice::Finite => Horizon::Finite {
+            // The discrete design's surface is the steady DARE solution
+            // whatever `horizon` says (osmc::Design::Discrete).
+            horizon: match (c.design, c.horizon) {
+                (DesignChoice::Discrete, _) => Horizon::Steady,
+                (DesignChoice::Continuous, HorizonChoice::Finite) => Horizon::Finite {
                     final_time: c.final_time.unwrap_or(path.duration()),
                     final_weight: c.final_weight,
                 },
-                HorizonChoice::Steady => Horizon::Steady,
+                (DesignChoice::Continuous, HorizonChoice::Steady) => Horizon::Steady,
+            },
+            design: match c.design {
+                DesignChoice::Continuous => Design::Continuous,
+                DesignChoice::Discrete => Design::Discrete {
+                    period: 1.0 / config.simulation.control_rate,
+                },
             },
             switching: match c.switching {
                 SwitchingChoice::Saturation => Switching::Saturation { phi: c.phi },

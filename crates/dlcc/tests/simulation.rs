@@ -1,8 +1,9 @@
 //! Closed-loop simulation and the DLCC search on the default scenario: the
 //! result must not depend on the plant step, trials must be deterministic,
 //! the search must be consistent around its answer, the SDRE loop with the
-//! paper's weights is unstable under a 1 kHz zero-order hold, and the
-//! physical limit bounds what perfect tracking can carry.
+//! paper's weights is unstable under a 200 Hz or 1 kHz zero-order hold with
+//! the paper's continuous-time gain and stable with the discrete-time one,
+//! and the physical limit bounds what perfect tracking can carry.
 
 use dlcc::scenario::{ControllerKind, Scenario};
 use dlcc::simulate::Timing;
@@ -75,6 +76,49 @@ fn sdre_with_table_iv_weights_is_unstable_under_a_1khz_hold() {
         0.0,
     );
     assert!(e > 0.01, "max E {e} m");
+}
+
+/// The nominal plant (no model error) in the sampled loop at `rate` Hz,
+/// with the gain design `design`, on the default Z path.
+fn nominal_sampled(rate: f64, design: dlcc::config::DesignChoice) -> Scenario {
+    let mut c = Config::default();
+    c.uncertainty.mass = 0.0;
+    c.uncertainty.inertia = 0.0;
+    c.uncertainty.friction = 0.0;
+    c.simulation.control = dlcc::config::ControlTiming::Sampled;
+    c.simulation.control_rate = rate;
+    c.controller.design = design;
+    // OSMC's boundary layer at lambda T = 0.5 at every rate, as the drive
+    // loop keeps it (docs/scenario.md): the configured 500 rad/s is that
+    // at 1 kHz.
+    c.controller.lambda = 0.5 * rate;
+    Scenario::new(&c).expect("scenario")
+}
+
+/// With Table IV's weights the discrete-time design (DARE gain of the pair
+/// discretised over the period) keeps both controllers on the nominal
+/// plant within a few millimetres at 200 Hz and 1 kHz, where the paper's
+/// continuous-time SDRE gain leaves the 1 cm tolerance at both rates.
+#[test]
+fn discrete_design_is_stable_under_a_hold_where_the_continuous_one_is_not() {
+    use dlcc::config::DesignChoice;
+    for rate in [200.0, 1000.0] {
+        let timing = Timing::Sampled { rate };
+        let cont = nominal_sampled(rate, DesignChoice::Continuous);
+        let e = max_error(&cont, ControllerKind::Sdre, timing, 0.0);
+        println!("{rate} Hz continuous design sdre: max E {e:.3e} m");
+        assert!(e > 0.01, "{rate} Hz continuous design: max E {e} m");
+        let disc = nominal_sampled(rate, DesignChoice::Discrete);
+        for kind in [ControllerKind::Sdre, ControllerKind::Osmc] {
+            let e = max_error(&disc, kind, timing, 0.0);
+            println!("{rate} Hz discrete design {}: max E {e:.3e} m", kind.name());
+            assert!(
+                e < 0.005,
+                "{rate} Hz discrete design {}: max E {e} m",
+                kind.name()
+            );
+        }
+    }
 }
 
 /// Same configuration, same answer (no hidden state between runs).

@@ -88,7 +88,7 @@ pub fn prepare(
     nominal.evaluate(state, reference)?;
     if !hold || !gains.has_gain() {
         let n = &nominal.step;
-        gains.update(t, &n.A, &n.S)?;
+        gains.update(t, &n.A, &n.B, &n.S)?;
     }
     Ok(())
 }

@@ -6,17 +6,20 @@
 //! and `Q` have no cross-arm entries (Table IV's are diagonal). The 12-state
 //! Riccati problem (eqs 5-12, 32-38) then splits *exactly* into two 6-state
 //! problems, one per arm, at about an eighth of the cost. [`Gains`] uses the
-//! split when the weights allow it and the full 12-state problem otherwise.
+//! split when the weights allow it and the full 12-state problem otherwise,
+//! for both gain designs ([`Design`]).
 
-use nalgebra::{DefaultAllocator, SMatrix, U12, U6};
+use nalgebra::{DefaultAllocator, SMatrix, U12, U3, U6};
 use sdre::psa::{PsaGeneral, PsaSeries, PsaSettings};
 use sdre::{
     CareSolver, FiniteHorizon, Mat, RiccatiProblem, Settings as CareSettings, StateAlloc, StateDim,
 };
 
+use crate::controller::{DOF, STATES};
+use crate::discrete_gain::DiscreteGain;
 use crate::error::ControlError;
-use crate::nominal::StateMatrix;
-use crate::settings::{GainSource, Horizon, PsaForm};
+use crate::nominal::{InputMatrix, StateMatrix};
+use crate::settings::{Design, GainSource, Horizon, PsaForm};
 
 /// The paper's precomputed PSA with its scheduling variable.
 #[allow(non_snake_case)]
@@ -379,6 +382,12 @@ fn gather(m: &StateMatrix, idx: &[usize; 6]) -> SMatrix<f64, 6, 6> {
     SMatrix::<f64, 6, 6>::from_fn(|i, j| m[(idx[i], idx[j])])
 }
 
+/// Arm `a`'s block of the input matrix: its six state rows, its three joints.
+fn gather_input(b: &InputMatrix, a: usize) -> SMatrix<f64, 6, 3> {
+    let idx = arm_indices(a);
+    SMatrix::<f64, 6, 3>::from_fn(|i, j| b[(idx[i], 3 * a + j)])
+}
+
 /// True if `m` has no entry coupling the two arms (on the index sets).
 fn arm_block_diagonal(m: &StateMatrix) -> bool {
     let (r, l) = (arm_indices(0), arm_indices(1));
@@ -393,6 +402,10 @@ enum Layout {
     Split(Box<[GainScheduler<U6>; 2]>),
     /// The 12-state problem.
     Full(Box<GainScheduler<U12>>),
+    /// The discrete-time design, one 6-state, 3-input problem per arm.
+    DiscreteSplit(Box<[DiscreteGain<U6, U3>; 2]>),
+    /// The discrete-time design of the 12-state problem.
+    DiscreteFull(Box<DiscreteGain<U12, U6>>),
 }
 
 /// The controllers' gain: per arm when the weights allow, else 12-state.
@@ -404,21 +417,65 @@ pub struct Gains {
     pub K: StateMatrix,
     /// `K_dot` of the latest step.
     pub K_dot: StateMatrix,
+    /// The discrete design's state feedback `K_d` of the latest step
+    /// (`u = -K_d x_tilde`; zero cross-arm blocks when split); zero for the
+    /// continuous design, whose feedback the laws form from `K`.
+    pub feedback: SMatrix<f64, DOF, STATES>,
 }
 
 impl Gains {
-    /// Gains for `source` and `horizon` with state weight `Q`; the arms are
-    /// split when `Q` and `R` (6 x 6, arm blocks `0..3`, `3..6`) have no
-    /// cross-arm entries.
+    /// Gains for `source`, `horizon` and `design` with state weight `Q`;
+    /// the arms are split when `Q` and `R` (6 x 6, arm blocks `0..3`,
+    /// `3..6`) have no cross-arm entries. The discrete design takes the
+    /// exact or the frozen source and the steady horizon only.
     #[allow(non_snake_case)]
     pub fn new(
         source: GainSource,
         horizon: Horizon,
+        design: Design,
         Q: &StateMatrix,
         R: &SMatrix<f64, 6, 6>,
     ) -> Result<Gains, ControlError> {
         let r_split = (0..3).all(|i| (3..6).all(|j| R[(i, j)] == 0.0 && R[(j, i)] == 0.0));
-        let layout = if r_split && arm_block_diagonal(Q) {
+        let split = r_split && arm_block_diagonal(Q);
+        if let Design::Discrete { period } = design {
+            let frozen = match source {
+                GainSource::Exact => false,
+                GainSource::Frozen => true,
+                GainSource::Psa { .. } => {
+                    return Err(ControlError::InvalidSetting {
+                        name: "design",
+                        reason: "the discrete design solves the DARE: use the exact or the \
+                                 frozen gain (the PSA approximates the continuous-time CARE)"
+                            .into(),
+                    })
+                }
+            };
+            if horizon != Horizon::Steady {
+                return Err(ControlError::InvalidSetting {
+                    name: "horizon",
+                    reason: "the discrete design's gain is the steady-state DARE solution: \
+                             use the steady horizon"
+                        .into(),
+                });
+            }
+            let layout = if split {
+                let arm = |a: usize| {
+                    let r = SMatrix::<f64, 3, 3>::from_fn(|i, j| R[(3 * a + i, 3 * a + j)]);
+                    DiscreteGain::new(&gather(Q, &arm_indices(a)), &r, period, frozen)
+                };
+                Layout::DiscreteSplit(Box::new([arm(0)?, arm(1)?]))
+            } else {
+                Layout::DiscreteFull(Box::new(DiscreteGain::new(Q, R, period, frozen)?))
+            };
+            return Ok(Gains {
+                layout,
+                K: StateMatrix::zeros(),
+                K_dot: StateMatrix::zeros(),
+                feedback: SMatrix::zeros(),
+            });
+        }
+        let layout = if split {
             let q_r = gather(Q, &arm_indices(0));
             let q_l = gather(Q, &arm_indices(1));
             Layout::Split(Box::new([
@@ -432,12 +489,21 @@ impl Gains {
             layout,
             K: StateMatrix::zeros(),
             K_dot: StateMatrix::zeros(),
+            feedback: SMatrix::zeros(),
         })
     }
 
     /// True when the problem is solved per arm.
     pub fn is_split(&self) -> bool {
-        matches!(self.layout, Layout::Split(_))
+        matches!(self.layout, Layout::Split(_) | Layout::DiscreteSplit(_))
+    }
+
+    /// True for the discrete-time design ([`Gains::feedback`] holds its gain).
+    pub fn is_discrete(&self) -> bool {
+        matches!(
+            self.layout,
+            Layout::DiscreteSplit(_) | Layout::DiscreteFull(_)
+        )
     }
 
     /// See [`GainScheduler::prepare_series`].
@@ -463,6 +529,7 @@ impl Gains {
                 }
                 Ok(())
             }
+            Layout::DiscreteSplit(_) | Layout::DiscreteFull(_) => Ok(()),
         }
     }
 
@@ -471,6 +538,8 @@ impl Gains {
         match &self.layout {
             Layout::Full(g) => g.has_gain(),
             Layout::Split(arms) => arms.iter().all(|g| g.has_gain()),
+            Layout::DiscreteFull(g) => g.has_gain(),
+            Layout::DiscreteSplit(arms) => arms.iter().all(|g| g.has_gain()),
         }
     }
 
@@ -479,12 +548,21 @@ impl Gains {
         match &mut self.layout {
             Layout::Full(g) => g.reset(),
             Layout::Split(arms) => arms.iter_mut().for_each(|g| g.reset()),
+            Layout::DiscreteFull(g) => g.reset(),
+            Layout::DiscreteSplit(arms) => arms.iter_mut().for_each(|g| g.reset()),
         }
     }
 
-    /// Computes `K`, `K_dot` at time `t` for `(A, S)`.
+    /// Computes `K`, `K_dot` (and the discrete design's `feedback`) at time
+    /// `t` for the SDC pair `(A, B)` with `S = B R^-1 B^T`.
     #[allow(non_snake_case)]
-    pub fn update(&mut self, t: f64, A: &StateMatrix, S: &StateMatrix) -> Result<(), ControlError> {
+    pub fn update(
+        &mut self,
+        t: f64,
+        A: &StateMatrix,
+        B: &InputMatrix,
+        S: &StateMatrix,
+    ) -> Result<(), ControlError> {
         match &mut self.layout {
             Layout::Full(g) => {
                 g.update(t, A, S)?;
@@ -501,6 +579,27 @@ impl Gains {
                         for (i, &ri) in idx.iter().enumerate() {
                             self.K[(ri, cj)] = g.K[(i, j)];
                             self.K_dot[(ri, cj)] = g.K_dot[(i, j)];
+                        }
+                    }
+                }
+            }
+            Layout::DiscreteFull(g) => {
+                g.update(A, B)?;
+                self.K = g.P;
+                self.feedback = g.K;
+            }
+            Layout::DiscreteSplit(arms) => {
+                // The arm blocks only, as for the continuous split; K_dot
+                // stays zero (the steady DARE).
+                for (a, g) in arms.iter_mut().enumerate() {
+                    let idx = arm_indices(a);
+                    g.update(&gather(A, &idx), &gather_input(B, a))?;
+                    for (j, &cj) in idx.iter().enumerate() {
+                        for (i, &ri) in idx.iter().enumerate() {
+                            self.K[(ri, cj)] = g.P[(i, j)];
+                        }
+                        for i in 0..3 {
+                            self.feedback[(3 * a + i, cj)] = g.K[(i, j)];
                         }
                     }
                 }

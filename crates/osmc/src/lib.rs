@@ -21,6 +21,7 @@
 mod control_step;
 pub mod controller;
 pub mod correction_gain;
+pub mod discrete_gain;
 pub mod error;
 pub mod gain;
 pub mod nominal;
@@ -32,4 +33,4 @@ pub use controller::{Controller, Joints, Reference, State, StepOutput, ARMS, DOF
 pub use error::ControlError;
 pub use osmc_law::{Osmc, OsmcDiagnostics};
 pub use sdre_law::Sdre;
-pub use settings::{GainSource, Horizon, PsaForm, Settings, Switching, UncertaintyBounds};
+pub use settings::{Design, GainSource, Horizon, PsaForm, Settings, Switching, UncertaintyBounds};

@@ -37,6 +37,10 @@ pub struct OsmcDiagnostics {
 /// `M_dot = C + C^T`, and `sw` the sign or the boundary-layer saturation.
 /// For `B = [0; M^-1]`: `B^T K v = M^-1 (K v)_vel`, `B^T K B = M^-1 K_22 M^-1`,
 /// so `u_n = M K_22^-1 [(K (x_des_dot - A x) - K_dot x_tilde)_vel + M_dot M^-1 (K x_tilde)_vel]`.
+///
+/// With the discrete-time design ([`crate::Design::Discrete`]) `K` is the
+/// DARE solution `P` of the pair discretised over the control period and
+/// `K_dot = 0`; the law is otherwise the same.
 #[derive(Debug, Clone)]
 pub struct Osmc {
     nominal: NominalModel,
@@ -57,7 +61,13 @@ impl Osmc {
             &settings.load_weights,
             settings.payload_mass,
         )?;
-        let mut gains = Gains::new(settings.gain, settings.horizon, &settings.Q, &settings.R)?;
+        let mut gains = Gains::new(
+            settings.gain,
+            settings.horizon,
+            settings.design,
+            &settings.Q,
+            &settings.R,
+        )?;
         prepare_psa(settings, &mut nominal, &mut gains)?;
         Ok(Osmc {
             nominal,

@@ -21,6 +21,10 @@ use crate::settings::{Horizon, Settings};
 /// x_tilde`, the error obeys `x_tilde_dot = (A - B R^-1 B^T K) x_tilde` when
 /// `B u_ff = x_des_dot - A(x) x_des`, whose velocity rows give `u_ff` above
 /// (the position rows hold identically).
+///
+/// With the discrete-time design ([`crate::Design::Discrete`]) the feedback
+/// is the DARE gain of the pair discretised over the control period,
+/// `u = u_ff - K_d x_tilde + u_add`.
 #[derive(Debug, Clone)]
 pub struct Sdre {
     nominal: NominalModel,
@@ -37,7 +41,13 @@ impl Sdre {
             &settings.load_weights,
             settings.payload_mass,
         )?;
-        let mut gains = Gains::new(settings.gain, Horizon::Steady, &settings.Q, &settings.R)?;
+        let mut gains = Gains::new(
+            settings.gain,
+            Horizon::Steady,
+            settings.design,
+            &settings.Q,
+            &settings.R,
+        )?;
         prepare_psa(settings, &mut nominal, &mut gains)?;
         Ok(Sdre { nominal, gains })
     }
@@ -46,6 +56,12 @@ impl Sdre {
     #[allow(non_snake_case)]
     pub fn K(&self) -> &crate::nominal::StateMatrix {
         &self.gains.K
+    }
+
+    /// The discrete design's state feedback `K_d` of the latest step
+    /// (`u = u_ff - K_d x_tilde + u_add`); zero for the continuous design.
+    pub fn feedback(&self) -> &nalgebra::SMatrix<f64, DOF, { crate::controller::STATES }> {
+        &self.gains.feedback
     }
 
     /// The nominal model terms of the latest step.
@@ -107,7 +123,11 @@ impl Sdre {
         // B^T K x_tilde = M^-1 (K x_tilde)_vel: also the sliding variable of eq (3).
         let btkx = n.M_inv * kx_vel;
         let u_ff = n.M * reference.qdd + n.C_v * reference.qd;
-        let u = u_ff - self.nominal.R_inv() * btkx + n.u_add;
+        let u = if self.gains.is_discrete() {
+            u_ff - self.gains.feedback * x_tilde + n.u_add
+        } else {
+            u_ff - self.nominal.R_inv() * btkx + n.u_add
+        };
         out.s = btkx;
         finish(self.nominal.robot(), state, &u, n, out)
     }

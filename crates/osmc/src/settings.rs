@@ -71,6 +71,35 @@ pub enum Horizon {
     },
 }
 
+/// How the Riccati gain is designed: for the continuous-time loop of the
+/// paper, or for the sampled loop that holds each torque over a period.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum Design {
+    /// The paper's design: the CARE (eq 6) or the finite-horizon SDDRE
+    /// (eqs 8-12) of the SDC pair `(A(x), B(x))`.
+    #[default]
+    Continuous,
+    /// Discrete-time design for a zero-order hold of `period` seconds: at
+    /// each control step the SDC pair is discretised exactly over the period
+    /// (`A_d = e^{A T}`, `B_d = int_0^T e^{A s} ds B`, `sdre::Zoh`), and the
+    /// gain comes from the DARE
+    /// `P = A_d' P A_d - A_d' P B_d (R_d + B_d' P B_d)^-1 B_d' P A_d + Q_d`
+    /// with the weights of the cost over one period, `Q_d = Q T`,
+    /// `R_d = R T` (the rectangle rule of eq 4's integral; the gain
+    /// `K_d = (R_d + B_d' P B_d)^-1 B_d' P A_d` does not depend on the
+    /// common factor T, and with it `P -> K_ss` of eq 6 as `T -> 0`, so the
+    /// OSMC surface `s = B' P x_tilde` keeps eq (3)'s scale). The SDRE law
+    /// feeds back `u = u_ff - K_d x_tilde + u_add`, stable for the nominal
+    /// sampled loop by construction (`A_d - B_d K_d` is Schur); OSMC takes
+    /// `P` for `K` in eqs (3), (14)-(17) with `K_dot = 0` (the steady DARE:
+    /// [`Horizon::Steady`] only). Needs [`GainSource::Exact`] or
+    /// [`GainSource::Frozen`] (the PSA approximates the CARE).
+    Discrete {
+        /// The control period T (s), > 0: `1 / control rate`.
+        period: f64,
+    },
+}
+
 /// The switching function of the correction control (eq 15).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Switching {
@@ -138,6 +167,8 @@ pub struct Settings {
     pub gain: GainSource,
     /// OSMC: steady or finite-horizon gain.
     pub horizon: Horizon,
+    /// Continuous-time (the paper's) or discrete-time gain design.
+    pub design: Design,
     /// OSMC: switching function of the correction. Default: boundary layer of
     /// bandwidth 500 rad/s, `lambda T = 0.5` at a 1 kHz control rate (the
     /// sampled sliding variable then loses half its error per period, without
@@ -167,6 +198,7 @@ impl Default for Settings {
                 final_time: 6.0,
                 final_weight: 100.0,
             },
+            design: Design::Continuous,
             switching: Switching::BoundaryLayer { lambda: 500.0 },
             eta: Joints::repeat(0.1),
             uncertainty: UncertaintyBounds::default(),
@@ -254,6 +286,22 @@ impl Settings {
                 return Err(ControlError::InvalidSetting {
                     name: "horizon.final_weight",
                     reason: format!("must be finite and >= 0 (got {final_weight})"),
+                });
+            }
+        }
+        if let Design::Discrete { period } = self.design {
+            if !(period.is_finite() && period > 0.0) {
+                return Err(ControlError::InvalidSetting {
+                    name: "design.period",
+                    reason: format!("the control period must be finite and > 0 (got {period})"),
+                });
+            }
+            if matches!(self.gain, GainSource::Psa { .. }) {
+                return Err(ControlError::InvalidSetting {
+                    name: "design",
+                    reason: "the discrete design solves the DARE: use the exact or the frozen \
+                             gain (the PSA approximates the continuous-time CARE)"
+                        .into(),
                 });
             }
         }

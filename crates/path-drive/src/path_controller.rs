@@ -104,6 +104,12 @@ impl PathController {
             payload_mass: options.payload,
             ..scenario.settings.clone()
         };
+        if let osmc::Design::Discrete { .. } = settings.design {
+            // Designed for the period this loop holds each torque over.
+            settings.design = osmc::Design::Discrete {
+                period: 1.0 / options.rate_hz,
+            };
+        }
         let mut lambda = None;
         let mut r_scale = None;
         if let Switching::BoundaryLayer { lambda: l } = settings.switching {

@@ -296,6 +296,9 @@ pub enum DareMethod {
     /// Ordered Schur form of the Cayley-transformed symplectic pencil,
     /// possibly Newton-refined.
     Schur,
+    /// Newton (Hewer) steps from a given start ([`DareSolver::solve_from`],
+    /// the previous control step's solution).
+    Newton,
 }
 
 /// How the Schur stability of the closed loop `A_cl = E^-1 (A - B K)` was
@@ -491,6 +494,41 @@ where
         })
     }
 
+    /// Solve warm from `X0`, the solution of a nearby problem (the last
+    /// control step's): Newton (Hewer) steps from `X0`, verified like a cold
+    /// answer. When `X0`'s gain does not stabilise the new pair, the steps
+    /// fail, or the answer fails the checks or lies near the unit circle,
+    /// the cold [`Self::solve`] answers instead. Without `E` this allocates
+    /// nothing for fixed sizes (a problem with `E` is solved cold).
+    pub fn solve_from(&mut self, p: &DareProblem<D, M>, X0: &Mat<D>) -> Result<DareSolution<D, M>> {
+        if p.n() != self.n || p.m() != self.m {
+            return Err(SdreError::DimensionMismatch {
+                name: "DARE problem",
+                expected: (self.n, self.m),
+                found: (p.n(), p.m()),
+            });
+        }
+        check_shape("X0", X0, self.n, self.n)?;
+        check_finite("X0", X0)?;
+        if self.n == 0 || p.Einv.is_some() {
+            return self.solve(p);
+        }
+        self.Y.copy_from(X0);
+        symmetrize(&mut self.Y);
+        let d = p.reduced();
+        match self.refine_and_verify(p, &d, 0.0, DareMethod::Newton, 0) {
+            Ok(report) if !matches!(report.stability, DiscreteStability::NearUnitCircle { .. }) => {
+                self.X.copy_from(&self.best);
+                Ok(DareSolution {
+                    X: self.X.clone(),
+                    K: self.terms.K.clone(),
+                    report,
+                })
+            }
+            _ => self.solve(p),
+        }
+    }
+
     fn run(&mut self, p: &DareProblem<D, M>) -> Result<DareReport> {
         let e_rcond = p.Einv.as_ref().map(|(_, r)| *r);
         if self.n == 0 {
@@ -642,7 +680,7 @@ where
         // costs digits that QZ would keep) is always polished: at least
         // one Newton step, kept when it lowers the residual.
         let tol = match method {
-            DareMethod::Sda => st.newton_tol,
+            DareMethod::Sda | DareMethod::Newton => st.newton_tol,
             DareMethod::Schur => 0.0,
         };
         if r0 > tol && st.refine_steps > 0 {

@@ -399,3 +399,62 @@ fn discrete_design_is_stable_at_the_loop_rate() {
         assert!(rc > 1.0, "dt {dt}: continuous design rho {rc}");
     }
 }
+
+/// The warm start (`solve_from`, the control loop's path): from the
+/// solution of a nearby problem it reaches the quadratic's root with
+/// Newton steps; from a start whose gain does not stabilise (zero, for an
+/// unstable `a`) it falls back to the cold solver and still answers the
+/// stabilising root; a wrong-sized or non-finite start is refused.
+#[test]
+fn warm_start_reaches_the_root_or_falls_back() {
+    let (a, b, q, r) = (1.5, 0.5, 2.0, 0.3);
+    let x = scalar_dare(a, b, q, r, 0.0);
+    let x_near = scalar_dare(a * 1.01, b, q, r, 0.0);
+    let p = DareProblem::new(&m1(a), &m1(b), &m1(q), &m1(r)).unwrap();
+    let mut solver = DareSolver::<U1, U1>::new(1, 1, Settings::default()).unwrap();
+    let warm = solver.solve_from(&p, &m1(x_near)).unwrap();
+    assert_eq!(warm.report.method, DareMethod::Newton);
+    assert!(warm.report.refinement_steps >= 1);
+    assert!(
+        (warm.X[(0, 0)] - x).abs() <= 1e-12 * x,
+        "{} vs {x}",
+        warm.X[(0, 0)]
+    );
+    let k = a * b * x / (r + b * b * x);
+    assert!((warm.K[(0, 0)] - k).abs() <= 1e-12 * k);
+    // Gain 0 leaves a = 1.5 unstable: the Newton start is refused.
+    let cold = solver.solve_from(&p, &m1(0.0)).unwrap();
+    assert_ne!(cold.report.method, DareMethod::Newton);
+    assert!((cold.X[(0, 0)] - x).abs() <= 1e-12 * x);
+    assert!(matches!(
+        solver.solve_from(&p, &m1(f64::NAN)),
+        Err(SdreError::NonFinite { .. })
+    ));
+    let p2 = DareProblem::new(
+        &Matrix2::new(0.5, 0.1, 0.0, 0.9),
+        &Vector2::new(0.0, 1.0),
+        &Matrix2::identity(),
+        &m1(1.0),
+    )
+    .unwrap();
+    let mut s2 = DareSolver::<U2, U1>::new(2, 1, Settings::default()).unwrap();
+    let x2 = s2.solve(&p2).unwrap().X;
+    let again = s2.solve_from(&p2, &x2).unwrap();
+    assert_eq!(again.report.method, DareMethod::Newton);
+    assert_eq!(again.report.refinement_steps, 0, "already solved: no step");
+    assert!((again.X - x2).norm() <= 1e-14 * x2.norm());
+    let wrong = DMatrix::<f64>::zeros(3, 3);
+    let mut sd =
+        DareSolver::<nalgebra::Dyn, nalgebra::Dyn>::new(2, 1, Settings::default()).unwrap();
+    let pd = DareProblem::new(
+        &DMatrix::from_column_slice(2, 2, &[0.5, 0.0, 0.1, 0.9]),
+        &DMatrix::from_column_slice(2, 1, &[0.0, 1.0]),
+        &DMatrix::identity(2, 2),
+        &DMatrix::identity(1, 1),
+    )
+    .unwrap();
+    assert!(matches!(
+        sd.solve_from(&pd, &wrong),
+        Err(SdreError::DimensionMismatch { .. })
+    ));
+}

@@ -2,8 +2,8 @@
 //! allocate nothing once their workspaces exist: a counting global allocator
 //! watches cold and warm CARE solves, the finite-horizon gain, expm, the
 //! Lyapunov solver, both PSA evaluations, and the discrete-time chain
-//! (zero-order hold of the pair, the DARE with its Newton step, the Stein
-//! solver).
+//! (zero-order hold of the pair, the DARE cold and warm-started, the
+//! Stein solver).
 #![allow(clippy::unwrap_used)]
 #![allow(non_snake_case)]
 
@@ -43,7 +43,8 @@ fn control_loop_calls_do_not_allocate() {
     zoh.discretise(&A, &B, 1e-3, &mut Ad, &mut Bd).unwrap();
     let mut pd = DareProblem::new(&Ad, &Bd, &Q, &R).unwrap();
     let mut dare = DareSolver::<U12, U6>::new(12, 6, Settings::default()).unwrap();
-    let Kd = dare.solve(&pd).unwrap().K;
+    let cold = dare.solve(&pd).unwrap();
+    let (Kd, Xd) = (cold.K, cold.X);
     let Adcl = Ad - Bd * Kd;
     let mut stein = SteinSolver::new(&Adcl).unwrap();
     let mut acc = 0.0;
@@ -62,6 +63,7 @@ fn control_loop_calls_do_not_allocate() {
         zoh.discretise(a, &B, 1e-3, &mut Ad, &mut Bd).unwrap();
         pd.set_pair(&Ad, &Bd).unwrap();
         *acc += dare.solve(&pd).unwrap().X[(0, 0)];
+        *acc += dare.solve_from(&pd, &Xd).unwrap().X[(0, 0)];
         stein.refactor(&Adcl).unwrap();
         stein.solve_into(&C, &mut X).unwrap();
     };

@@ -6,7 +6,8 @@
 use nalgebra::{SMatrix, Vector3};
 use osmc::nominal::NominalModel;
 use osmc::{
-    Controller, GainSource, Horizon, Joints, Osmc, PsaForm, Reference, Sdre, Settings, State,
+    Controller, Design, GainSource, Horizon, Joints, Osmc, PsaForm, Reference, Sdre, Settings,
+    State,
 };
 use scout_dyn::Robot;
 use sdre::PsaSettings;
@@ -49,7 +50,8 @@ pub fn state_and_reference(t: f64) -> (State, Reference) {
 }
 
 /// The controllers of one control step along [`state_and_reference`], one
-/// for each controller and gain source, as `(group, name, controller)`: the
+/// for each controller and gain source (and the discrete-time design at
+/// 1 kHz, `step_discrete`), as `(group, name, controller)`: the
 /// paper's settings with a 0.5 kg payload assumed; the PSA series runs from
 /// [`Q0`] to [`Q1`] at order 4. What `benches/control_step.rs` times (its
 /// ids are `group/name`) and osmc's no-allocation test watches.
@@ -81,6 +83,11 @@ pub fn control_step_cases() -> Vec<(&'static str, &'static str, Box<dyn Controll
         Box::new(Sdre::new(Robot::scout(), &s).expect("sdre controller"))
     };
     let steady = Horizon::Steady;
+    // The discrete-time design for the 1 kHz loop the fixtures step at.
+    let discrete = Settings {
+        design: Design::Discrete { period: 1e-3 },
+        ..with(GainSource::Exact, steady)
+    };
     vec![
         (
             "osmc",
@@ -98,6 +105,7 @@ pub fn control_step_cases() -> Vec<(&'static str, &'static str, Box<dyn Controll
             "step_frozen",
             osmc(with(GainSource::Frozen, steady)),
         ),
+        ("osmc", "step_discrete", osmc(discrete.clone())),
         (
             "sdre-controller",
             "step_exact",
@@ -113,6 +121,7 @@ pub fn control_step_cases() -> Vec<(&'static str, &'static str, Box<dyn Controll
             "step_frozen",
             sdre(with(GainSource::Frozen, steady)),
         ),
+        ("sdre-controller", "step_discrete", sdre(discrete)),
     ]
 }
 

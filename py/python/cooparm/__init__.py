@@ -335,7 +335,8 @@ def simulate(config: ConfigLike = None, controller: str = "osmc",
     and the summary ``failure`` (None or dict), ``max_error``, ``rms_error``,
     ``peak_torque``, ``peak_command``, ``saturated_time``, ``first_clip``,
     ``mean_load_share``, ``simulated_time``, ``controller``, ``timing``,
-    ``payload``, ``joint_names``, ``end_effectors``.
+    ``design`` (the configuration's ``controller.design``, ``"continuous"``
+    or ``"discrete"``), ``payload``, ``joint_names``, ``end_effectors``.
 
     Releases the GIL: several runs can go in parallel threads.
     """
@@ -347,7 +348,7 @@ def dlcc(config: ConfigLike = None, record: bool = False) -> List[Dict[str, Any]
     """The DLCC search (Fig. 8) for every configured controller and timing.
 
     Returns one dict per (controller, timing): ``controller``, ``timing``,
-    ``dlcc`` (kg, or None), ``reached_max``, ``failure`` (what bound the first
+    ``design`` (``controller.design``), ``dlcc`` (kg, or None), ``reached_max``, ``failure`` (what bound the first
     failing trial), ``trials`` (list of dicts: ``payload``, ``passed``,
     ``binding``, ``time``, ``joint``, ``max_error``, ...), and with
     ``record=True`` ``last_pass`` / ``first_fail``: the time series of those

@@ -29,10 +29,10 @@ mod types;
 mod validate;
 
 pub use types::{
-    BoundsConfig, Config, ControlTiming, ControllerChoice, ControllerConfig, DlccConfig,
-    ElbowBranch, GainChoice, HorizonChoice, LineConfig, OutputConfig, PathConfig, PathKind,
-    PayloadConfig, RobotConfig, SimulationConfig, StartFrame, SwitchingChoice, TorqueCriterion,
-    TrialRecording, UncertaintyConfig, WaypointsConfig, ZConfig,
+    BoundsConfig, Config, ControlTiming, ControllerChoice, ControllerConfig, DesignChoice,
+    DlccConfig, ElbowBranch, GainChoice, HorizonChoice, LineConfig, OutputConfig, PathConfig,
+    PathKind, PayloadConfig, RobotConfig, SimulationConfig, StartFrame, SwitchingChoice,
+    TorqueCriterion, TrialRecording, UncertaintyConfig, WaypointsConfig, ZConfig,
 };
 
 use crate::error::{DlccError, Result};
@@ -150,6 +150,7 @@ mod tests {
         check::<ControllerChoice>("controller", "which");
         check::<GainChoice>("controller", "gain");
         check::<HorizonChoice>("controller", "horizon");
+        check::<DesignChoice>("controller", "design");
         check::<SwitchingChoice>("controller", "switching");
         check::<ControlTiming>("simulation", "control");
         check::<TorqueCriterion>("dlcc", "torque_criterion");

@@ -236,6 +236,21 @@ named_enum! {
 }
 
 named_enum! {
+    /// How the Riccati gain is designed (plain data for `osmc::Design`).
+    #[derive(Default)]
+    pub enum DesignChoice: "gain design" {
+        /// The paper's continuous-time design: the CARE (eq 6) or the
+        /// finite-horizon SDDRE (eqs 8-12) of the SDC pair.
+        #[default]
+        Continuous = "continuous",
+        /// Discrete-time design for the zero-order hold at
+        /// `simulation.control_rate`: the SDC pair discretised exactly over
+        /// the period, the DARE gain (docs/reproduction.md).
+        Discrete = "discrete",
+    }
+}
+
+named_enum! {
     /// Switching function of eq (15) (plain data for `osmc::Switching`).
     #[derive(Default)]
     pub enum SwitchingChoice: "switching" {
@@ -269,8 +284,13 @@ section! {
         gain: GainChoice = GainChoice::Exact;
         /// Terms of the power series when `gain = "psa"`.
         psa_order: usize = 8, range Between(1, 32);
-        /// OSMC's sliding-surface gain.
+        /// OSMC's sliding-surface gain in the continuous design (the
+        /// discrete design's is the steady-state DARE solution).
         horizon: HorizonChoice = HorizonChoice::Finite;
+        /// Gain design of both controllers: the paper's continuous-time one,
+        /// or the discrete-time one for the sampled loop's period
+        /// `1 / simulation.control_rate` (in both timing models).
+        design: DesignChoice = DesignChoice::Continuous;
         /// OSMC finite horizon t_f (s). Unset: the path's duration (the task's
         /// end, the paper's 6 s). After t_f (in `simulation.extra_time`, or
         /// when set shorter than the path) OSMC holds the steady-state gain of
