@@ -11,6 +11,8 @@
 //!
 //! Both take their Riccati gain from a selectable [`GainSource`] (exact SDRE
 //! every step, the power series approximation of eqs 32-38, or a frozen gain),
+//! designed for the continuous-time loop of the paper or, [`Design`], for the
+//! zero-order hold of a sampled loop (the DARE of the discretised SDC pair),
 //! compensate gravity, the non-linear friction of eq (41) and the payload
 //! (eqs 40-46) through `u_add` (eq 51), and clip the torque to the motor
 //! envelope of eq (52), flagging the clipped joints. A controller owns its
