@@ -11,6 +11,8 @@
 //!
 //! Both take their Riccati gain from a selectable [`GainSource`] (exact SDRE
 //! every step, the power series approximation of eqs 32-38, or a frozen gain),
+//! designed for the continuous-time loop of the paper or, [`Design`], for the
+//! zero-order hold of a sampled loop (the DARE of the discretised SDC pair),
 //! compensate gravity, the non-linear friction of eq (41) and the payload
 //! (eqs 40-46) through `u_add` (eq 51), and clip the torque to the motor
 //! envelope of eq (52), flagging the clipped joints. A controller owns its
@@ -21,6 +23,7 @@
 mod control_step;
 pub mod controller;
 pub mod correction_gain;
+pub mod discrete_gain;
 pub mod error;
 pub mod gain;
 pub mod nominal;
@@ -32,4 +35,4 @@ pub use controller::{Controller, Joints, Reference, State, StepOutput, ARMS, DOF
 pub use error::ControlError;
 pub use osmc_law::{Osmc, OsmcDiagnostics};
 pub use sdre_law::Sdre;
-pub use settings::{GainSource, Horizon, PsaForm, Settings, Switching, UncertaintyBounds};
+pub use settings::{Design, GainSource, Horizon, PsaForm, Settings, Switching, UncertaintyBounds};
