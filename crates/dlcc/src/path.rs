@@ -363,16 +363,18 @@ impl JointReference {
         elbow: Elbow,
         settings: ReferenceSettings,
     ) -> Result<Self> {
+        // Two chains of 3 on 6 joints share none, and each chain's joints
+        // are contiguous from its first (the loader orders them chain by chain).
         if robot.chains.len() != ARMS
             || robot.dof() != DOF
-            || robot.chains.iter().any(|c| c.dof != 3)
+            || robot.chains.iter().any(|c| c.dof() != 3)
         {
             return Err(DlccError::RobotShape {
                 expected: format!("{ARMS} arms of 3 joints each"),
                 found: format!(
                     "{} chains with {:?} joints",
                     robot.chains.len(),
-                    robot.chains.iter().map(|c| c.dof).collect::<Vec<_>>()
+                    robot.chains.iter().map(|c| c.dof()).collect::<Vec<_>>()
                 ),
             });
         }
@@ -525,7 +527,7 @@ impl JointReference {
                 .robot
                 .inverse_kinematics(arm, &target.p, self.elbow, None)
                 .map_err(|e| self.ik_error(t, arm, &target.p, e))?;
-            let first = self.robot.chains[arm].first;
+            let first = self.robot.chains[arm].joints[0];
             for (k, v) in sol.q.iter().enumerate() {
                 q[first + k] = *v;
             }
@@ -538,7 +540,7 @@ impl JointReference {
         let mut qd = Joints::zeros();
         for arm in 0..ARMS {
             self.robot.jacobian_into(data, arm, &mut jac)?;
-            let first = self.robot.chains[arm].first;
+            let first = self.robot.chains[arm].joints[0];
             jp[arm] = jac.fixed_view::<3, 3>(0, first).into_owned();
             sigma[arm] = jp[arm].singular_values().min();
             if sigma[arm] < self.settings.min_singular_value || !sigma[arm].is_finite() {
@@ -558,7 +560,7 @@ impl JointReference {
         let mut qdd = Joints::zeros();
         let mut jdqd = Vector6::zeros();
         for arm in 0..ARMS {
-            let first = self.robot.chains[arm].first;
+            let first = self.robot.chains[arm].joints[0];
             self.robot.jacobian_dot_qd_into(data, arm, &mut jdqd)?;
             let rhs = targets[arm].a - jdqd.fixed_rows::<3>(0);
             let qdd_arm =
@@ -816,7 +818,7 @@ mod tests {
             .forward_kinematics(q0.q.as_slice(), 1)
             .expect("FK")
             .translation;
-        let base = robot.bodies[robot.chains[0].first].origin.translation;
+        let base = robot.bodies[robot.chains[0].joints[0]].origin.translation;
         assert!(
             (right - base - Vector3::new(0.05, -0.05, 0.3)).norm() < 1e-12,
             "{right}"

@@ -162,7 +162,7 @@ impl PerturbedPlant {
                 // velocity of the end-effector point for joint k.
                 let mut jac = nalgebra::SMatrix::<f64, 6, DOF>::zeros();
                 self.robot.jacobian_into(&self.data, e, &mut jac)?;
-                for k in chain.first..chain.first + chain.dof {
+                for &k in &chain.joints {
                     total[k] += jac[(0, k)] * f.x + jac[(1, k)] * f.y + jac[(2, k)] * f.z;
                 }
             }

@@ -75,12 +75,12 @@ impl NominalModel {
     ) -> Result<NominalModel, ControlError> {
         if robot.dof() != DOF
             || robot.chains.len() != ARMS
-            || robot.chains.iter().any(|c| c.dof != 3)
+            || robot.chains.iter().any(|c| c.dof() != 3)
         {
             return Err(ControlError::UnsupportedModel(format!(
                 "need two chains of 3 joints, got {} chains with {:?} joints",
                 robot.chains.len(),
-                robot.chains.iter().map(|c| c.dof).collect::<Vec<_>>()
+                robot.chains.iter().map(|c| c.dof()).collect::<Vec<_>>()
             )));
         }
         let R_inv = R.try_inverse().ok_or(ControlError::InvalidSetting {

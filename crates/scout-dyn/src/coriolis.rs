@@ -32,10 +32,11 @@ impl Robot {
     /// `B_b = 1/2 (v_b x* I_b - I_b v_b x + (I_b v_b) xbar*)`,
     ///
     /// where `(h xbar*) s = s x* h`. Column `j` of `J_b` is the joint axis
-    /// `S_j` for every joint `j` up the chain from `b`, so
-    /// `C_ij = S_i^T sum_{b >= m} (I_b S_j_dot + B_b S_j)` with `m` the later
-    /// of `i` and `j` on their chain. Since `B_b + B_b^T = I_b_dot`,
-    /// `C + C^T = M_dot`. O(d^2) per chain of `d` joints, allocation-free.
+    /// `S_j` for every ancestor `j` of `b` (and `b` itself) in the tree, so
+    /// `C_ij = S_i^T sum_{b in subtree(m)} (I_b S_j_dot + B_b S_j)` with `m`
+    /// the descendant of `i` and `j` when one is an ancestor of the other,
+    /// and `C_ij = 0` otherwise. Since `B_b + B_b^T = I_b_dot`,
+    /// `C + C^T = M_dot`. O(n d) for depth `d`, allocation-free.
     pub fn coriolis_matrix_into<R: Dim, C: Dim, S: StorageMut<f64, R, C>>(
         &self,
         data: &mut Data,
@@ -46,34 +47,38 @@ impl Robot {
         check_len("Coriolis matrix columns", out.ncols(), n)?;
         check_len("data", data.bodies.len(), n)?;
         out.fill(0.0);
-        // w[b n + j] = B_b S_j for j <= b on one chain, then summed over the
-        // descendants: w[k n + j] = sum_{b >= k} B_b S_j.
+        // w[b n + j] = B_b S_j for j an ancestor of b (or b), then summed over
+        // the subtree: w[k n + j] = sum_{b in subtree(k)} B_b S_j.
         let w = &mut data.scratch_w;
-        for chain in &self.chains {
-            let range = chain.first..chain.first + chain.dof;
-            for b in range.clone() {
-                let st = &data.bodies[b];
-                let iv = st.inertia * st.v;
-                for j in chain.first..=b {
-                    w[b * n + j] = b_times(&st.inertia, &st.v, &iv, &data.bodies[j].s);
-                }
+        for b in 0..n {
+            let st = &data.bodies[b];
+            let iv = st.inertia * st.v;
+            let mut j = Some(b);
+            while let Some(a) = j {
+                w[b * n + a] = b_times(&st.inertia, &st.v, &iv, &data.bodies[a].s);
+                j = self.bodies[a].parent;
             }
-            for b in range.clone().rev().skip(1) {
-                for j in chain.first..=b {
-                    let below = w[(b + 1) * n + j];
-                    w[b * n + j] += below;
-                }
+        }
+        for b in (0..n).rev() {
+            let mut j = self.bodies[b].parent;
+            let p = j.unwrap_or(0);
+            while let Some(a) = j {
+                let below = w[b * n + a];
+                w[p * n + a] += below;
+                j = self.bodies[a].parent;
             }
-            for k in range {
-                let st = &data.bodies[k];
-                for a in chain.first..=k {
-                    let sa = &data.bodies[a];
-                    // C[a, k] and C[k, a], both with m = k.
-                    out[(a, k)] = sa.s.dot(&(st.composite * st.sdot + w[k * n + k]));
-                    if a != k {
-                        out[(k, a)] = st.s.dot(&(st.composite * sa.sdot + w[k * n + a]));
-                    }
+        }
+        for k in 0..n {
+            let st = &data.bodies[k];
+            let mut i = Some(k);
+            while let Some(a) = i {
+                let sa = &data.bodies[a];
+                // C[a, k] and C[k, a], both with m = k.
+                out[(a, k)] = sa.s.dot(&(st.composite * st.sdot + w[k * n + k]));
+                if a != k {
+                    out[(k, a)] = st.s.dot(&(st.composite * sa.sdot + w[k * n + a]));
                 }
+                i = self.bodies[a].parent;
             }
         }
         Ok(())

@@ -47,10 +47,11 @@ pub enum ModelError {
         /// The repeated name.
         name: String,
     },
-    /// A joint type that a serial-chain model cannot represent.
+    /// A joint with several degrees of freedom, which the model cannot move.
     #[error(
-        "joint '{joint}' is of type {kind}, which cooparm cannot model; \
-         use revolute, continuous, prismatic or fixed joints"
+        "joint '{joint}' is of type {kind}, which cooparm cannot move (the base is fixed and \
+         joints have one degree of freedom); lock it to hold it at its origin \
+         (a mobile base standing still), or make it fixed"
     )]
     UnsupportedJoint {
         /// The joint.
@@ -91,17 +92,18 @@ pub enum ModelError {
         names: String,
     },
     /// A link (or a moving body made of links) has zero or negative mass.
-    #[error("link '{link}' has mass {mass} kg; every moving body needs a positive mass")]
+    #[error("link '{link}' has mass {mass} kg; a mass must not be negative")]
     NonPositiveMass {
         /// The link.
         link: String,
         /// Its mass.
         mass: f64,
     },
-    /// A rotational inertia that is not symmetric positive definite.
+    /// A rotational inertia with a clearly negative principal moment.
     #[error(
-        "link '{link}' has an inertia tensor that is not positive definite \
-         (smallest eigenvalue {min_eigenvalue:e} kg m^2)"
+        "link '{link}' has an inertia tensor with a negative principal moment \
+         (smallest eigenvalue {min_eigenvalue:e} kg m^2, beyond the rounding tolerance of \
+         scout_dyn::INERTIA_TOLERANCE times the largest moment)"
     )]
     InertiaNotPositiveDefinite {
         /// The link.
@@ -156,12 +158,15 @@ pub enum ModelError {
         /// The end-effector link.
         link: String,
     },
-    /// Two chains share a moving joint (a branching tree, not independent arms).
+    /// Two chains share a moving joint where the computation needs
+    /// independent arms.
     #[error(
         "joint '{joint}' lies on the chains to both '{first}' and '{second}'; \
-         cooparm models independent serial chains from a common fixed base"
+         {what} needs independent arms"
     )]
     ChainsShareJoint {
+        /// The computation.
+        what: &'static str,
         /// The shared joint.
         joint: String,
         /// One end effector.
@@ -169,14 +174,50 @@ pub enum ModelError {
         /// The other end effector.
         second: String,
     },
-    /// A moving joint that is on no chain to the chosen end effectors.
+    /// A link with zero mass but a non-zero inertia tensor.
     #[error(
-        "moving joint '{joint}' is on no chain to the chosen end effectors; \
-         add an end effector below it or make it fixed"
+        "link '{link}' has mass 0 but a non-zero inertia; give it its mass, or zero the \
+         inertia to make it a massless frame"
     )]
-    JointOffChains {
+    MasslessInertia {
+        /// The link.
+        link: String,
+    },
+    /// A moving joint below which nothing has mass (M would be singular).
+    #[error(
+        "moving joint '{joint}' moves no mass (link '{link}' and everything below it are \
+         massless frames); lock the joint or give its link an inertial"
+    )]
+    MasslessBody {
         /// The joint.
         joint: String,
+        /// Its child link.
+        link: String,
+    },
+    /// A joint named to be locked that the URDF does not define.
+    #[error("joint '{joint}' is named to be locked but is not in the URDF")]
+    UnknownJoint {
+        /// The name given.
+        joint: String,
+    },
+    /// A lock that cannot be applied.
+    #[error("joint '{joint}' cannot be locked as asked: {reason}")]
+    BadLock {
+        /// The joint.
+        joint: String,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A mimic joint whose leader is a degree of freedom.
+    #[error(
+        "joint '{joint}' mimics joint '{leader}', which moves; cooparm does not model \
+         coupled joints: lock '{leader}' too (the mimic then follows its locked value)"
+    )]
+    MimicOfMovingJoint {
+        /// The mimic joint.
+        joint: String,
+        /// The joint it mimics.
+        leader: String,
     },
     /// An argument of the wrong size.
     #[error("{name} has length {found}, expected {expected}")]

@@ -46,10 +46,14 @@ struct ScoutGeometry {
 const GEOMETRY_TOL: f64 = 1e-12;
 
 fn scout_geometry(robot: &Robot, chain: &Chain) -> Option<ScoutGeometry> {
-    if chain.dof != 3 {
+    if chain.dof() != 3 {
         return None;
     }
-    let b = &robot.bodies[chain.first..chain.first + 3];
+    let b: [&crate::model::Body; 3] = [
+        &robot.bodies[chain.joints[0]],
+        &robot.bodies[chain.joints[1]],
+        &robot.bodies[chain.joints[2]],
+    ];
     let z = Vector3::z();
     if b.iter()
         .any(|b| b.kind != JointKind::Revolute || (b.axis - z).norm() > GEOMETRY_TOL)
@@ -127,7 +131,7 @@ impl Robot {
             },
         };
         for (k, value) in q.q.iter().enumerate() {
-            let b = &self.bodies[chain.first + k];
+            let b = &self.bodies[chain.joints[k]];
             if *value < b.lower || *value > b.upper {
                 return Err(ModelError::OutsideJointLimits {
                     joint: b.joint.clone(),
@@ -148,7 +152,7 @@ impl Robot {
         elbow: Elbow,
     ) -> Result<Vec<f64>, ModelError> {
         // Arm base frame = frame of joint 1 at q1 = 0.
-        let base = &self.bodies[chain.first].origin;
+        let base = &self.bodies[chain.joints[0]].origin;
         let p = base.rotation.transpose() * (target - base.translation);
         let r_xy = (p.x * p.x + p.y * p.y).sqrt();
         let theta1 = if r_xy < 1e-12 { 0.0 } else { p.y.atan2(p.x) };
@@ -184,9 +188,8 @@ impl Robot {
         const ITERATIONS: usize = 500;
         const TOL: f64 = 1e-12;
         let n = self.dof();
-        let range = chain.first..chain.first + chain.dof;
         let mut q = vec![0.0; n];
-        for k in range.clone() {
+        for &k in &chain.joints {
             let b = &self.bodies[k];
             q[k] = if b.lower.is_finite() && b.upper.is_finite() {
                 0.5 * (b.lower + b.upper)
@@ -195,9 +198,11 @@ impl Robot {
             };
         }
         if let Some(s) = seed {
-            crate::data::check_len("IK seed", s.len(), chain.dof)?;
+            crate::data::check_len("IK seed", s.len(), chain.dof())?;
             crate::data::check_finite("IK seed", s)?;
-            q[range.clone()].copy_from_slice(s);
+            for (&k, v) in chain.joints.iter().zip(s) {
+                q[k] = *v;
+            }
         }
         let mut data = self.data();
         let zeros = vec![0.0; n];
@@ -209,16 +214,16 @@ impl Robot {
             let e = target - self.ee_pose(&data, ee)?.translation;
             residual = e.norm();
             if residual < TOL {
-                return Ok(q[range].to_vec());
+                return Ok(chain.joints.iter().map(|&k| q[k]).collect());
             }
             self.jacobian_into(&data, ee, &mut jac)?;
-            let jp = jac.view((0, chain.first), (3, chain.dof)).into_owned();
+            let jp = nalgebra::Matrix3xX::from_fn(chain.dof(), |r, c| jac[(r, chain.joints[c])]);
             // Joints pinned at a limit that the step would push past drop out
             // of the step (a small active-set loop), so the iteration does not
             // stall against a limit.
-            let mut free = vec![true; chain.dof];
+            let mut free = vec![true; chain.dof()];
             let mut trial = q.clone();
-            for _ in 0..=chain.dof {
+            for _ in 0..=chain.dof() {
                 let mut jf = jp.clone();
                 for (c, f) in free.iter().enumerate() {
                     if !f {
@@ -231,7 +236,7 @@ impl Robot {
                 };
                 let step: DVector<f64> = jf.transpose() * (inv * e);
                 let mut pinned = false;
-                for (c, k) in range.clone().enumerate() {
+                for (c, &k) in chain.joints.iter().enumerate() {
                     let b = &self.bodies[k];
                     let v = q[k] + step[c];
                     trial[k] = v.clamp(b.lower, b.upper);

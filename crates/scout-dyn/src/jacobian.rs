@@ -20,13 +20,12 @@ impl Robot {
     pub fn ee_pose(&self, data: &Data, ee: usize) -> Result<Transform, ModelError> {
         let chain = self.chain(ee)?;
         check_len("data", data.bodies.len(), self.dof())?;
-        let last = chain.first + chain.dof - 1;
-        Ok(data.bodies[last].pose.compose(&chain.tip))
+        Ok(data.bodies[chain.body()].pose.compose(&chain.tip))
     }
 
     /// Geometric Jacobian of end effector `ee` (6 x n, rows: linear velocity of
     /// the end-effector point in world axes, then angular velocity), the
-    /// `J_i` of eqs (39)-(46). Columns of the other arms are zero.
+    /// `J_i` of eqs (39)-(46). Columns of joints off the chain are zero.
     pub fn jacobian_into<R: Dim, C: Dim, S: StorageMut<f64, R, C>>(
         &self,
         data: &Data,
@@ -39,7 +38,7 @@ impl Robot {
         let p = self.ee_pose(data, ee)?.translation;
         let chain = self.chain(ee)?;
         out.fill(0.0);
-        for j in chain.first..chain.first + chain.dof {
+        for &j in &chain.joints {
             let s = &data.bodies[j].s;
             let w = angular(s);
             let v = linear(s) + w.cross(&p);
@@ -63,10 +62,10 @@ impl Robot {
         let p = self.ee_pose(data, ee)?.translation;
         let chain = self.chain(ee)?;
         let mut a = Vector6::zeros();
-        for j in chain.first..chain.first + chain.dof {
+        for &j in &chain.joints {
             a += data.bodies[j].sdot * data.qd[j];
         }
-        let v = &data.bodies[chain.first + chain.dof - 1].v;
+        let v = &data.bodies[chain.body()].v;
         let w: Vector3<f64> = angular(v);
         let p_dot = linear(v) + w.cross(&p);
         let alpha = angular(&a);

@@ -1,7 +1,8 @@
 //! # scout-dyn: the rigid-body model of the Scout robot's cooperating arms
 //!
-//! A robot is read from URDF into independent serial chains on one fixed base
-//! ([`Robot::from_urdf_str`]); the paper's Scout (two 3-DOF arms, Tables I-III)
+//! A robot is read from URDF into a kinematic tree of moving joints on one
+//! fixed base, one chain per end effector, the joints it does not move locked
+//! ([`Robot::from_urdf_with`]); the paper's Scout (two 3-DOF arms, Tables I-III)
 //! is embedded ([`Robot::scout`]). For the state `x = [q; q_dot]` (eq 54, `q`
 //! ordered chain by chain, for the Scout right arm then left arm as eq 53) it
 //! computes every quantity of eq (39)
@@ -31,7 +32,7 @@
 //! Units are SI; angles are radians.
 //!
 //! Written by hand because no maintained Rust crate offers a Christoffel-
-//! consistent Coriolis matrix and allocation-free CRBA/RNEA on URDF chains;
+//! consistent Coriolis matrix and allocation-free CRBA/RNEA on URDF trees;
 //! URDF parsing is `urdf-rs`, linear algebra `nalgebra`.
 #![allow(non_snake_case)]
 
@@ -62,10 +63,10 @@ pub use error::ModelError;
 pub use friction::Friction;
 pub use ik::{Elbow, IkMethod, IkSolution};
 pub use load_distribution::{Balance, LoadDistribution, Payload, Share};
-pub use model::{Body, Chain, JointKind, Robot, GRAVITY};
+pub use model::{Body, Chain, InertiaNote, JointKind, LockReason, LockedJoint, Robot, GRAVITY};
 pub use scout::{SCOUT_END_EFFECTORS, SCOUT_FRICTION, SCOUT_URDF};
 pub use spatial::Transform;
 pub use spd3::spd3_inverse;
 pub use terms::Terms;
 pub use urdf::read_urdf_file;
-pub use urdf::DEFAULT_STRIBECK_VELOCITY;
+pub use urdf::{JointLock, UrdfOptions, DEFAULT_STRIBECK_VELOCITY, INERTIA_TOLERANCE};

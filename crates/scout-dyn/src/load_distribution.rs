@@ -136,8 +136,8 @@ impl LoadDistribution {
             robot.chains.len(),
         )?;
         for (w, c) in weights.iter().zip(&robot.chains) {
-            check_len("load-distribution weight rows", w.nrows(), c.dof)?;
-            check_len("load-distribution weight columns", w.ncols(), c.dof)?;
+            check_len("load-distribution weight rows", w.nrows(), c.dof())?;
+            check_len("load-distribution weight columns", w.ncols(), c.dof())?;
             check_finite("load-distribution weight", w.as_slice())?;
             if (w - w.transpose()).abs().max() > 1e-12 * w.abs().max()
                 || w.clone().cholesky().is_none()
@@ -162,7 +162,7 @@ impl LoadDistribution {
         let weights = robot
             .chains
             .iter()
-            .map(|c| DMatrix::identity(c.dof, c.dof))
+            .map(|c| DMatrix::identity(c.dof(), c.dof()))
             .collect();
         LoadDistribution {
             weights,
@@ -224,6 +224,14 @@ impl LoadDistribution {
         check_len("u", u.len(), n)?;
         check_len("tau_rb", tau_rb.len(), n)?;
         check_len("load-distribution workspace", self.tau.len(), n)?;
+        if let Some((joint, first, second)) = shared_joint(robot) {
+            return Err(ModelError::ChainsShareJoint {
+                what: "the load distribution (eqs 43-46)",
+                joint: robot.bodies[joint].joint.clone(),
+                first: robot.chains[first].end_effector.clone(),
+                second: robot.chains[second].end_effector.clone(),
+            });
+        }
         if !wrench.iter().chain(object.iter()).all(|x| x.is_finite()) {
             return Err(ModelError::NonFinite {
                 name: "payload wrench".into(),
@@ -254,16 +262,16 @@ impl LoadDistribution {
             let q = &self.weights[c];
             let mut h = Matrix3::zeros();
             let mut g = Vector3::zeros();
-            for a in 0..chain.dof {
-                let ja = jcols(chain.first + a);
-                for b in 0..chain.dof {
+            for (a, &ka) in chain.joints.iter().enumerate() {
+                let ja = jcols(ka);
+                for (b, &kb) in chain.joints.iter().enumerate() {
                     let w = q[(a, b)];
                     if w == 0.0 {
                         continue;
                     }
-                    let jb = jcols(chain.first + b);
+                    let jb = jcols(kb);
                     h += ja * jb.transpose() * w;
-                    g += ja * (w * self.tau[chain.first + b]);
+                    g += ja * (w * self.tau[kb]);
                 }
             }
             let h_inv = invert_spd3(&h).ok_or(ModelError::Singular {
@@ -327,7 +335,7 @@ impl LoadDistribution {
                     0.0
                 },
             };
-            for k in chain.first..chain.first + chain.dof {
+            for &k in &chain.joints {
                 let st = &data.bodies[k].s;
                 let w = Vector3::new(st[0], st[1], st[2]);
                 let jk = Vector3::new(st[3], st[4], st[5]) + w.cross(&p);
@@ -359,4 +367,22 @@ fn invert_spd3(h: &Matrix3<f64>) -> Option<Matrix3<f64>> {
         return None;
     }
     Some(inv)
+}
+
+/// A joint on two chains `(joint, chain, other chain)`, if any; without
+/// allocating (the chains' joint lists are ascending).
+fn shared_joint(robot: &Robot) -> Option<(usize, usize, usize)> {
+    for (a, ca) in robot.chains.iter().enumerate() {
+        for (b, cb) in robot.chains.iter().enumerate().skip(a + 1) {
+            let (mut i, mut k) = (0, 0);
+            while i < ca.joints.len() && k < cb.joints.len() {
+                match ca.joints[i].cmp(&cb.joints[k]) {
+                    std::cmp::Ordering::Less => i += 1,
+                    std::cmp::Ordering::Greater => k += 1,
+                    std::cmp::Ordering::Equal => return Some((ca.joints[i], a, b)),
+                }
+            }
+        }
+    }
+    None
 }

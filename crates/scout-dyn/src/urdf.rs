@@ -1,18 +1,38 @@
-//! URDF loader: turns a URDF (via `urdf-rs`) into independent serial chains.
+//! URDF loader: turns a URDF (via `urdf-rs`) into a kinematic tree of moving
+//! joints with one chain per end effector, as Pinocchio's `buildModelFromUrdf`
+//! followed by `buildReducedModel` reads it.
 //!
 //! For every end-effector link the loader walks the tree from the root to that
-//! link. Moving joints (revolute, continuous, prismatic) become bodies; fixed
-//! joints are merged: a fixed joint's origin folds into the next moving joint's
-//! origin (or into the chain's tip transform), and the inertial of every link
-//! welded to a moving body by fixed joints is merged into that body (mass, centre
-//! of mass, and inertia by the parallel-axis theorem). Links welded to the root
-//! do not move and drop out of the dynamics.
+//! link; the moving joints met (revolute, continuous, prismatic) become bodies,
+//! each after its parent, a joint shared by two chains once. Every other joint
+//! is rigid: fixed joints, and locked joints held at a position (see
+//! [`JointLock`]): a moving joint on no chain (a finger, a head, a wheel) is
+//! locked at 0 clamped into its limits; a joint the caller names is locked at
+//! the caller's value (or that default); a `<mimic>` joint is locked at
+//! `multiplier * leader + offset` of its leader's locked value (a mimic joint
+//! whose leader moves is refused: followers are not modelled). Floating,
+//! planar and spherical joints are held at their origin, only when named.
+//!
+//! A rigid joint's transform folds into the next moving joint's origin (or
+//! into the chain's tip transform), and the inertial of every link welded to a
+//! moving body by rigid joints is merged into that body (mass, centre of mass,
+//! and inertia by the parallel-axis theorem). Links welded to the root do not
+//! move and drop out of the dynamics.
+//!
+//! A link with zero mass and zero inertia is a frame (a tool frame, a sensor
+//! mount). A link inertia whose principal moments are below zero, or break the
+//! triangle inequality, by at most [`INERTIA_TOLERANCE`] of the largest moment
+//! is accepted as written (CAD rounding) and noted in
+//! [`Robot::inertia_notes`]. Tags the dynamics do not need (`<visual>`,
+//! `<collision>`, meshes, `<gazebo>`, `<transmission>`, ...) are ignored, and
+//! no `package://` path is resolved.
 //!
 //! Anything the model cannot represent is an error naming the link or joint:
-//! floating, planar (and other multi-DOF) joints, kinematic loops, a missing
-//! parent or child link, several roots, zero or negative mass of a moving body,
-//! an inertia that is not positive definite, an axis of zero length,
-//! inconsistent limits, a moving joint on no chain, two chains sharing a joint.
+//! an unnamed floating or planar joint, kinematic loops, a missing parent or
+//! child link, several roots, negative mass, mass zero with an inertia, an
+//! inertia outside the physical set by more than the tolerance, a moving joint
+//! that moves no mass, an axis of zero length, inconsistent limits, a lock
+//! naming an unknown or a fixed joint or a value outside the limits.
 
 use std::collections::HashMap;
 
@@ -21,20 +41,50 @@ use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 use crate::actuator::Actuator;
 use crate::error::ModelError;
 use crate::friction::Friction;
-use crate::model::{Body, Chain, JointKind, Robot, GRAVITY};
-use crate::spatial::Transform;
+use crate::model::{
+    Body, Chain, InertiaNote, JointKind, LockReason, LockedJoint, Robot, GRAVITY,
+};
+use crate::spatial::{axis_angle, Transform};
 
 /// Default Stribeck velocity (rad/s) for friction read from a URDF, whose
 /// `<dynamics>` element has no such parameter.
 pub const DEFAULT_STRIBECK_VELOCITY: f64 = 0.01;
 
+/// Relative tolerance on a link inertia's principal moments: a moment below
+/// zero, or above the sum of the other two, by at most this fraction of the
+/// largest moment is CAD rounding and accepted.
+pub const INERTIA_TOLERANCE: f64 = 1e-6;
+
 /// Axes shorter than this are treated as zero.
 const MIN_AXIS_NORM: f64 = 1e-9;
+
+/// A joint the caller asks to hold fixed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointLock<'a> {
+    /// The joint's URDF name.
+    pub joint: &'a str,
+    /// The position to hold it at (rad or m); `None`: 0 clamped into its
+    /// limits. Floating, planar and spherical joints take no value: they are
+    /// held at their origin.
+    pub value: Option<f64>,
+}
+
+/// What to build from a URDF.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct UrdfOptions<'a> {
+    /// End-effector links, one chain each, in this order; empty: every leaf
+    /// link (a link that is no joint's parent), in document order.
+    pub end_effectors: &'a [&'a str],
+    /// Joints to hold fixed besides those on no chain.
+    pub locked: &'a [JointLock<'a>],
+}
 
 #[derive(Clone, Copy, PartialEq, Eq)]
 enum Kind {
     Fixed,
     Moving(JointKind),
+    /// Floating, planar, spherical: several degrees of freedom.
+    MultiDof,
 }
 
 struct Inertial {
@@ -46,16 +96,29 @@ struct Inertial {
 }
 
 impl Robot {
-    /// Builds a model from URDF text with one serial chain per named
-    /// end-effector link, in that order.
+    /// Builds a model from URDF text with one chain per named end-effector
+    /// link, in that order (none: every leaf link), and every joint on no
+    /// chain locked.
     pub fn from_urdf_str(urdf: &str, end_effectors: &[&str]) -> Result<Robot, ModelError> {
-        build(&parse(urdf)?, Some(end_effectors))
+        Robot::from_urdf_with(
+            urdf,
+            &UrdfOptions {
+                end_effectors,
+                locked: &[],
+            },
+        )
     }
 
     /// Builds a model from URDF text with one chain per leaf link (links that
     /// are no joint's parent), in document order.
     pub fn from_urdf_str_auto(urdf: &str) -> Result<Robot, ModelError> {
-        build(&parse(urdf)?, None)
+        Robot::from_urdf_with(urdf, &UrdfOptions::default())
+    }
+
+    /// Builds a model from URDF text with the given end effectors and locked
+    /// joints.
+    pub fn from_urdf_with(urdf: &str, options: &UrdfOptions) -> Result<Robot, ModelError> {
+        build(&parse(urdf)?, options)
     }
 
     /// Reads a URDF file; see [`Robot::from_urdf_str`]. An empty
@@ -64,12 +127,21 @@ impl Robot {
         path: &std::path::Path,
         end_effectors: &[&str],
     ) -> Result<Robot, ModelError> {
-        let text = read_urdf_file(path)?;
-        if end_effectors.is_empty() {
-            Robot::from_urdf_str_auto(&text)
-        } else {
-            Robot::from_urdf_str(&text, end_effectors)
-        }
+        Robot::from_urdf_file_with(
+            path,
+            &UrdfOptions {
+                end_effectors,
+                locked: &[],
+            },
+        )
+    }
+
+    /// Reads a URDF file; see [`Robot::from_urdf_with`].
+    pub fn from_urdf_file_with(
+        path: &std::path::Path,
+        options: &UrdfOptions,
+    ) -> Result<Robot, ModelError> {
+        Robot::from_urdf_with(&read_urdf_file(path)?, options)
     }
 }
 
@@ -111,7 +183,7 @@ fn pose(p: &urdf_rs::Pose, owner: &str) -> Result<Transform, ModelError> {
     Ok(Transform::from_xyz_rpy(p.xyz.0, p.rpy.0))
 }
 
-fn inertial(link: &urdf_rs::Link) -> Result<Inertial, ModelError> {
+fn inertial(link: &urdf_rs::Link, notes: &mut Vec<InertiaNote>) -> Result<Inertial, ModelError> {
     let i = &link.inertial;
     let t = pose(&i.origin, &link.name)?;
     let m = i.mass.value;
@@ -133,17 +205,31 @@ fn inertial(link: &urdf_rs::Link) -> Result<Inertial, ModelError> {
     }
     if m == 0.0 {
         if local.iter().any(|x| *x != 0.0) {
-            return Err(ModelError::NonPositiveMass {
+            return Err(ModelError::MasslessInertia {
                 link: link.name.clone(),
-                mass: m,
             });
         }
     } else {
-        let min = SymmetricEigen::new(local).eigenvalues.min();
-        if min.is_nan() || min <= 0.0 {
+        let mut e = SymmetricEigen::new(local).eigenvalues;
+        e.as_mut_slice().sort_by(f64::total_cmp);
+        let moments = [e[0], e[1], e[2]];
+        let tol = INERTIA_TOLERANCE * moments[2].max(0.0);
+        if moments[0].is_nan() || moments[0] < -tol {
             return Err(ModelError::InertiaNotPositiveDefinite {
                 link: link.name.clone(),
-                min_eigenvalue: min,
+                min_eigenvalue: moments[0],
+            });
+        }
+        if moments[2] > moments[0] + moments[1] + tol {
+            return Err(ModelError::InertiaTriangleInequality {
+                link: format!("link '{}'", link.name),
+                moments,
+            });
+        }
+        if moments[0] < 0.0 || moments[2] > moments[0] + moments[1] {
+            notes.push(InertiaNote {
+                link: link.name.clone(),
+                moments,
             });
         }
     }
@@ -191,7 +277,40 @@ impl MassSum {
     }
 }
 
-fn build(robot: &urdf_rs::Robot, end_effectors: Option<&[&str]>) -> Result<Robot, ModelError> {
+/// The joint tree of a URDF: links and joints by index.
+struct Tree<'a> {
+    robot: &'a urdf_rs::Robot,
+    link_index: HashMap<&'a str, usize>,
+    joint_index: HashMap<&'a str, usize>,
+    /// parent_joint[link] = joint whose child it is.
+    parent_joint: Vec<Option<usize>>,
+    /// children[link] = joints below it.
+    children: Vec<Vec<usize>>,
+    /// parent_link[joint], child_link[joint].
+    parent_link: Vec<usize>,
+    child_link: Vec<usize>,
+    kinds: Vec<Kind>,
+    root: usize,
+}
+
+fn joint_kind(joint: &urdf_rs::Joint) -> Kind {
+    match joint.joint_type {
+        urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => {
+            Kind::Moving(JointKind::Revolute)
+        }
+        urdf_rs::JointType::Prismatic => Kind::Moving(JointKind::Prismatic),
+        urdf_rs::JointType::Fixed => Kind::Fixed,
+        urdf_rs::JointType::Floating
+        | urdf_rs::JointType::Planar
+        | urdf_rs::JointType::Spherical => Kind::MultiDof,
+    }
+}
+
+fn type_name(joint: &urdf_rs::Joint) -> String {
+    format!("{:?}", joint.joint_type).to_lowercase()
+}
+
+fn tree(robot: &urdf_rs::Robot) -> Result<Tree<'_>, ModelError> {
     // Links and joints by name, with the duplicates refused.
     let mut link_index: HashMap<&str, usize> = HashMap::new();
     for (i, l) in robot.links.iter().enumerate() {
@@ -202,32 +321,20 @@ fn build(robot: &urdf_rs::Robot, end_effectors: Option<&[&str]>) -> Result<Robot
             });
         }
     }
-    let mut seen_joint: HashMap<&str, usize> = HashMap::new();
-    // parent_joint[link] = joint whose child it is; children[link] = joints below it.
+    let mut joint_index: HashMap<&str, usize> = HashMap::new();
     let mut parent_joint: Vec<Option<usize>> = vec![None; robot.links.len()];
     let mut children: Vec<Vec<usize>> = vec![Vec::new(); robot.links.len()];
+    let mut parent_link = Vec::with_capacity(robot.joints.len());
+    let mut child_link = Vec::with_capacity(robot.joints.len());
     let mut kinds = Vec::with_capacity(robot.joints.len());
     for (j, joint) in robot.joints.iter().enumerate() {
-        if seen_joint.insert(joint.name.as_str(), j).is_some() {
+        if joint_index.insert(joint.name.as_str(), j).is_some() {
             return Err(ModelError::DuplicateName {
                 what: "joint",
                 name: joint.name.clone(),
             });
         }
-        let kind = match joint.joint_type {
-            urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => {
-                Kind::Moving(JointKind::Revolute)
-            }
-            urdf_rs::JointType::Prismatic => Kind::Moving(JointKind::Prismatic),
-            urdf_rs::JointType::Fixed => Kind::Fixed,
-            ref other => {
-                return Err(ModelError::UnsupportedJoint {
-                    joint: joint.name.clone(),
-                    kind: format!("{other:?}").to_lowercase(),
-                })
-            }
-        };
-        kinds.push(kind);
+        kinds.push(joint_kind(joint));
         let parent = *link_index.get(joint.parent.link.as_str()).ok_or_else(|| {
             ModelError::MissingParentLink {
                 joint: joint.name.clone(),
@@ -251,6 +358,8 @@ fn build(robot: &urdf_rs::Robot, end_effectors: Option<&[&str]>) -> Result<Robot
         }
         parent_joint[child] = Some(j);
         children[parent].push(j);
+        parent_link.push(parent);
+        child_link.push(child);
     }
 
     // Exactly one root, and every link reachable from it (else a cycle).
@@ -279,9 +388,7 @@ fn build(robot: &urdf_rs::Robot, end_effectors: Option<&[&str]>) -> Result<Robot
     while let Some(l) = stack.pop() {
         reached[l] = true;
         for &j in &children[l] {
-            if let Some(&c) = link_index.get(robot.joints[j].child.link.as_str()) {
-                stack.push(c);
-            }
+            stack.push(child_link[j]);
         }
     }
     if let Some(l) = (0..robot.links.len()).find(|&l| !reached[l]) {
@@ -290,127 +397,54 @@ fn build(robot: &urdf_rs::Robot, end_effectors: Option<&[&str]>) -> Result<Robot
             detail: "it is not reachable from the root, so its joints form a cycle".into(),
         });
     }
-
-    // Which links end the chains.
-    let ee_links: Vec<usize> = match end_effectors {
-        Some(names) if !names.is_empty() => names
-            .iter()
-            .map(|n| {
-                link_index
-                    .get(n)
-                    .copied()
-                    .ok_or_else(|| ModelError::UnknownLink {
-                        link: n.to_string(),
-                    })
-            })
-            .collect::<Result<_, _>>()?,
-        _ => (0..robot.links.len())
-            .filter(|&l| children[l].is_empty() && l != root)
-            .collect(),
-    };
-    if ee_links.is_empty() {
-        return Err(ModelError::NoEndEffector);
-    }
-
-    // Inertials of every link, validated once.
-    let inertials: Vec<Inertial> = robot.links.iter().map(inertial).collect::<Result<_, _>>()?;
-
-    let mut bodies: Vec<Body> = Vec::new();
-    let mut chains: Vec<Chain> = Vec::new();
-    let mut friction = Vec::new();
-    let mut actuators = Vec::new();
-    let mut owner: HashMap<usize, usize> = HashMap::new(); // joint -> chain
-    for (c, &ee) in ee_links.iter().enumerate() {
-        // Joints from the root down to the end effector.
-        let mut path = Vec::new();
-        let mut l = ee;
-        while let Some(j) = parent_joint[l] {
-            path.push(j);
-            l = link_index[robot.joints[j].parent.link.as_str()];
-        }
-        path.reverse();
-        let first = bodies.len();
-        // Transform from the current body frame (or the root) to the link reached.
-        let mut acc = Transform::identity();
-        let mut parent: Option<usize> = None;
-        for &j in &path {
-            let joint = &robot.joints[j];
-            let origin = pose(&joint.origin, &joint.name)?;
-            match kinds[j] {
-                Kind::Fixed => acc = acc.compose(&origin),
-                Kind::Moving(kind) => {
-                    if let Some(&other) = owner.get(&j) {
-                        return Err(ModelError::ChainsShareJoint {
-                            joint: joint.name.clone(),
-                            first: robot.links[ee_links[other]].name.clone(),
-                            second: robot.links[ee].name.clone(),
-                        });
-                    }
-                    owner.insert(j, c);
-                    let index = bodies.len();
-                    bodies.push(moving_body(
-                        robot,
-                        &link_index,
-                        &children,
-                        &kinds,
-                        &inertials,
-                        j,
-                        kind,
-                        parent,
-                        acc.compose(&origin),
-                    )?);
-                    let (f, a) = joint_dynamics(joint)?;
-                    friction.push(f);
-                    actuators.push(a);
-                    parent = Some(index);
-                    acc = Transform::identity();
-                }
-            }
-        }
-        let dof = bodies.len() - first;
-        if dof == 0 {
-            return Err(ModelError::NoMovingJoint {
-                link: robot.links[ee].name.clone(),
-            });
-        }
-        chains.push(Chain {
-            end_effector: robot.links[ee].name.clone(),
-            first,
-            dof,
-            tip: acc,
-        });
-    }
-    // Every moving joint must be modelled.
-    for (j, joint) in robot.joints.iter().enumerate() {
-        if kinds[j] != Kind::Fixed && !owner.contains_key(&j) {
-            return Err(ModelError::JointOffChains {
-                joint: joint.name.clone(),
-            });
-        }
-    }
-    Ok(Robot {
-        name: robot.name.clone(),
-        bodies,
-        chains,
-        gravity: Vector3::new(0.0, 0.0, -GRAVITY),
-        friction,
-        actuators,
+    Ok(Tree {
+        robot,
+        link_index,
+        joint_index,
+        parent_joint,
+        children,
+        parent_link,
+        child_link,
+        kinds,
+        root,
     })
 }
 
-#[allow(clippy::too_many_arguments)]
-fn moving_body(
-    robot: &urdf_rs::Robot,
-    link_index: &HashMap<&str, usize>,
-    children: &[Vec<usize>],
-    kinds: &[Kind],
-    inertials: &[Inertial],
-    j: usize,
-    kind: JointKind,
-    parent: Option<usize>,
-    origin: Transform,
-) -> Result<Body, ModelError> {
-    let joint = &robot.joints[j];
+impl Tree<'_> {
+    /// Joints from the root down to `link`, root first.
+    fn path(&self, link: usize) -> Vec<usize> {
+        let mut path = Vec::new();
+        let mut l = link;
+        while let Some(j) = self.parent_joint[l] {
+            path.push(j);
+            l = self.parent_link[j];
+        }
+        path.reverse();
+        path
+    }
+}
+
+/// Position limits of a one-DOF joint (`+-inf` for continuous joints).
+fn limits(joint: &urdf_rs::Joint) -> Result<(f64, f64), ModelError> {
+    if matches!(joint.joint_type, urdf_rs::JointType::Continuous) {
+        return Ok((f64::NEG_INFINITY, f64::INFINITY));
+    }
+    let (lo, hi) = (joint.limit.lower, joint.limit.upper);
+    if !lo.is_finite() || !hi.is_finite() {
+        return Err(ModelError::NonFinite {
+            name: format!("position limits of joint '{}'", joint.name),
+        });
+    }
+    if lo > hi {
+        return Err(ModelError::BadLimit {
+            joint: joint.name.clone(),
+            reason: format!("lower limit {lo} is above upper limit {hi}"),
+        });
+    }
+    Ok((lo, hi))
+}
+
+fn unit_axis(joint: &urdf_rs::Joint) -> Result<Vector3<f64>, ModelError> {
     finite3(&joint.axis.xyz.0, || {
         format!("axis of joint '{}'", joint.name)
     })?;
@@ -421,52 +455,329 @@ fn moving_body(
             joint: joint.name.clone(),
         });
     }
-    let child = link_index[joint.child.link.as_str()];
-    // Merge the child link and everything welded to it by fixed joints.
+    Ok(axis / norm)
+}
+
+/// The locked joints with their values, and whether each joint is moving.
+fn lock_joints(
+    t: &Tree,
+    on_chain: &[bool],
+    named: &[JointLock],
+) -> Result<(Vec<LockedJoint>, Vec<bool>), ModelError> {
+    let joints = &t.robot.joints;
+    let mut user: Vec<Option<Option<f64>>> = vec![None; joints.len()];
+    for lock in named {
+        let &j = t
+            .joint_index
+            .get(lock.joint)
+            .ok_or_else(|| ModelError::UnknownJoint {
+                joint: lock.joint.to_string(),
+            })?;
+        let bad = |reason: String| ModelError::BadLock {
+            joint: lock.joint.to_string(),
+            reason,
+        };
+        if user[j].is_some() {
+            return Err(bad("it is named twice".into()));
+        }
+        match t.kinds[j] {
+            Kind::Fixed => return Err(bad("it is a fixed joint; there is nothing to lock".into())),
+            Kind::MultiDof => {
+                if lock.value.is_some() {
+                    return Err(bad(format!(
+                        "a {} joint is held at its origin and takes no value",
+                        type_name(&joints[j])
+                    )));
+                }
+            }
+            Kind::Moving(_) => {
+                if let Some(v) = lock.value {
+                    if !v.is_finite() {
+                        return Err(ModelError::NonFinite {
+                            name: format!("lock value of joint '{}'", lock.joint),
+                        });
+                    }
+                    let (lo, hi) = limits(&joints[j])?;
+                    if v < lo || v > hi {
+                        return Err(bad(format!(
+                            "lock value {v} is outside its limits [{lo}, {hi}]"
+                        )));
+                    }
+                }
+            }
+        }
+        user[j] = Some(lock.value);
+    }
+    // Moving: a one-DOF joint on a chain, neither named nor a mimic.
+    let mut moving = vec![false; joints.len()];
+    let mut reason: Vec<Option<LockReason>> = vec![None; joints.len()];
+    for (j, joint) in joints.iter().enumerate() {
+        reason[j] = match (t.kinds[j], user[j].is_some()) {
+            (Kind::Fixed, _) => None,
+            (_, true) => Some(LockReason::Named),
+            (Kind::MultiDof, false) => {
+                return Err(ModelError::UnsupportedJoint {
+                    joint: joint.name.clone(),
+                    kind: type_name(joint),
+                })
+            }
+            (Kind::Moving(_), false) if joint.mimic.is_some() => Some(LockReason::Mimic),
+            (Kind::Moving(_), false) if !on_chain[j] => Some(LockReason::OffChains),
+            (Kind::Moving(_), false) => {
+                moving[j] = true;
+                None
+            }
+        };
+    }
+    // Values: named or default first, then mimics from their leaders.
+    let mut value: Vec<Option<f64>> = vec![None; joints.len()];
+    for (j, joint) in joints.iter().enumerate() {
+        value[j] = match (reason[j], t.kinds[j]) {
+            (Some(LockReason::Mimic), _) | (None, _) => None,
+            (Some(_), Kind::MultiDof) => Some(0.0),
+            (Some(_), _) => match user[j].flatten() {
+                Some(v) => Some(v),
+                None => {
+                    let (lo, hi) = limits(joint)?;
+                    Some(0.0f64.clamp(lo, hi))
+                }
+            },
+        };
+    }
+    // A mimic of a mimic resolves once its leader has: at most one pass per joint.
+    for _ in 0..joints.len() {
+        let mut pending = false;
+        for (j, joint) in joints.iter().enumerate() {
+            if reason[j] != Some(LockReason::Mimic) || value[j].is_some() {
+                continue;
+            }
+            let Some(mimic) = &joint.mimic else { continue };
+            let leader = *t.joint_index.get(mimic.joint.as_str()).ok_or_else(|| {
+                ModelError::BadLock {
+                    joint: joint.name.clone(),
+                    reason: format!("it mimics joint '{}', which the URDF does not define", mimic.joint),
+                }
+            })?;
+            if moving[leader] {
+                return Err(ModelError::MimicOfMovingJoint {
+                    joint: joint.name.clone(),
+                    leader: mimic.joint.clone(),
+                });
+            }
+            match value[leader] {
+                Some(v) => {
+                    let m = mimic.multiplier.unwrap_or(1.0);
+                    let o = mimic.offset.unwrap_or(0.0);
+                    if !m.is_finite() || !o.is_finite() {
+                        return Err(ModelError::NonFinite {
+                            name: format!("mimic multiplier/offset of joint '{}'", joint.name),
+                        });
+                    }
+                    value[j] = Some(m * v + o);
+                }
+                None => pending = true,
+            }
+        }
+        if !pending {
+            break;
+        }
+    }
+    let mut locked = Vec::new();
+    for (j, joint) in joints.iter().enumerate() {
+        if let Some(r) = reason[j] {
+            let v = value[j].ok_or_else(|| ModelError::BadLock {
+                joint: joint.name.clone(),
+                reason: "its mimic leaders form a cycle".into(),
+            })?;
+            locked.push(LockedJoint {
+                joint: joint.name.clone(),
+                kind: type_name(joint),
+                value: v,
+                reason: r,
+            });
+        }
+    }
+    Ok((locked, moving))
+}
+
+fn build(robot: &urdf_rs::Robot, options: &UrdfOptions) -> Result<Robot, ModelError> {
+    let t = tree(robot)?;
+
+    // Which links end the chains.
+    let ee_links: Vec<usize> = if options.end_effectors.is_empty() {
+        (0..robot.links.len())
+            .filter(|&l| t.children[l].is_empty() && l != t.root)
+            .collect()
+    } else {
+        options
+            .end_effectors
+            .iter()
+            .map(|n| {
+                t.link_index
+                    .get(n)
+                    .copied()
+                    .ok_or_else(|| ModelError::UnknownLink {
+                        link: n.to_string(),
+                    })
+            })
+            .collect::<Result<_, _>>()?
+    };
+    if ee_links.is_empty() {
+        return Err(ModelError::NoEndEffector);
+    }
+    let paths: Vec<Vec<usize>> = ee_links.iter().map(|&l| t.path(l)).collect();
+    let mut on_chain = vec![false; robot.joints.len()];
+    for &j in paths.iter().flatten() {
+        on_chain[j] = true;
+    }
+    let (locked, moving) = lock_joints(&t, &on_chain, options.locked)?;
+
+    // The transform of every rigid joint: its origin, then the locked motion.
+    let mut rigid: Vec<Option<Transform>> = vec![None; robot.joints.len()];
+    let lock_value: HashMap<&str, f64> =
+        locked.iter().map(|l| (l.joint.as_str(), l.value)).collect();
+    for (j, joint) in robot.joints.iter().enumerate() {
+        if moving[j] {
+            continue;
+        }
+        let origin = pose(&joint.origin, &joint.name)?;
+        let v = lock_value.get(joint.name.as_str()).copied().unwrap_or(0.0);
+        rigid[j] = Some(match t.kinds[j] {
+            Kind::Moving(kind) if v != 0.0 => {
+                let axis = unit_axis(joint)?;
+                origin.compose(&joint_motion(kind, &axis, v))
+            }
+            _ => origin,
+        });
+    }
+
+    // Inertials of every link, validated once.
+    let mut inertia_notes = Vec::new();
+    let inertials: Vec<Inertial> = robot
+        .links
+        .iter()
+        .map(|l| inertial(l, &mut inertia_notes))
+        .collect::<Result<_, _>>()?;
+
+    let mut bodies: Vec<Body> = Vec::new();
+    let mut chains: Vec<Chain> = Vec::new();
+    let mut friction = Vec::new();
+    let mut actuators = Vec::new();
+    let mut body_of: Vec<Option<usize>> = vec![None; robot.joints.len()];
+    for (&ee, path) in ee_links.iter().zip(&paths) {
+        // Transform from the current body frame (or the root) to the link reached.
+        let mut acc = Transform::identity();
+        let mut parent: Option<usize> = None;
+        let mut joints = Vec::new();
+        for &j in path {
+            if let Some(r) = &rigid[j] {
+                acc = acc.compose(r);
+                continue;
+            }
+            let index = match body_of[j] {
+                Some(index) => index,
+                None => {
+                    let joint = &robot.joints[j];
+                    let origin = acc.compose(&pose(&joint.origin, &joint.name)?);
+                    let body = moving_body(&t, &rigid, &inertials, j, parent, origin)?;
+                    bodies.push(body);
+                    let (f, a) = joint_dynamics(joint)?;
+                    friction.push(f);
+                    actuators.push(a);
+                    body_of[j] = Some(bodies.len() - 1);
+                    bodies.len() - 1
+                }
+            };
+            joints.push(index);
+            parent = Some(index);
+            acc = Transform::identity();
+        }
+        if joints.is_empty() {
+            return Err(ModelError::NoMovingJoint {
+                link: robot.links[ee].name.clone(),
+            });
+        }
+        chains.push(Chain {
+            end_effector: robot.links[ee].name.clone(),
+            joints,
+            tip: acc,
+        });
+    }
+    // Every moving joint must move some mass, or M is singular.
+    let mut subtree_mass: Vec<f64> = bodies.iter().map(|b| b.mass).collect();
+    for k in (0..bodies.len()).rev() {
+        if subtree_mass[k] <= 0.0 {
+            return Err(ModelError::MasslessBody {
+                joint: bodies[k].joint.clone(),
+                link: bodies[k].link.clone(),
+            });
+        }
+        if let Some(p) = bodies[k].parent {
+            subtree_mass[p] += subtree_mass[k];
+        }
+    }
+    Ok(Robot {
+        name: robot.name.clone(),
+        bodies,
+        chains,
+        locked,
+        inertia_notes,
+        gravity: Vector3::new(0.0, 0.0, -GRAVITY),
+        friction,
+        actuators,
+    })
+}
+
+/// The motion of a one-DOF joint at position `v`, in its joint frame.
+fn joint_motion(kind: JointKind, axis: &Vector3<f64>, v: f64) -> Transform {
+    match kind {
+        JointKind::Revolute => Transform {
+            rotation: axis_angle(axis, v),
+            translation: Vector3::zeros(),
+        },
+        JointKind::Prismatic => Transform {
+            rotation: Matrix3::identity(),
+            translation: axis * v,
+        },
+    }
+}
+
+fn moving_body(
+    t: &Tree,
+    rigid: &[Option<Transform>],
+    inertials: &[Inertial],
+    j: usize,
+    parent: Option<usize>,
+    origin: Transform,
+) -> Result<Body, ModelError> {
+    let joint = &t.robot.joints[j];
+    let axis = unit_axis(joint)?;
+    let Kind::Moving(kind) = t.kinds[j] else {
+        return Err(ModelError::UnsupportedJoint {
+            joint: joint.name.clone(),
+            kind: type_name(joint),
+        });
+    };
+    // Merge the child link and everything welded to it by rigid joints.
     let mut sum = MassSum::default();
-    let mut stack = vec![(child, Transform::identity())];
+    let mut stack = vec![(t.child_link[j], Transform::identity())];
     while let Some((l, body_from_link)) = stack.pop() {
         sum.add(&body_from_link, &inertials[l]);
-        for &cj in &children[l] {
-            if kinds[cj] == Kind::Fixed {
-                let cl = link_index[robot.joints[cj].child.link.as_str()];
-                let o = pose(&robot.joints[cj].origin, &robot.joints[cj].name)?;
-                stack.push((cl, body_from_link.compose(&o)));
+        for &cj in &t.children[l] {
+            if let Some(r) = &rigid[cj] {
+                stack.push((t.child_link[cj], body_from_link.compose(r)));
             }
         }
     }
     let (mass, com, inertia) = sum.finish();
-    if mass.is_nan() || mass <= 0.0 {
-        return Err(ModelError::NonPositiveMass {
-            link: joint.child.link.clone(),
-            mass,
-        });
-    }
-    let continuous = matches!(joint.joint_type, urdf_rs::JointType::Continuous);
-    let (lower, upper) = if continuous {
-        (f64::NEG_INFINITY, f64::INFINITY)
-    } else {
-        let (lo, hi) = (joint.limit.lower, joint.limit.upper);
-        if !lo.is_finite() || !hi.is_finite() {
-            return Err(ModelError::NonFinite {
-                name: format!("position limits of joint '{}'", joint.name),
-            });
-        }
-        if lo > hi {
-            return Err(ModelError::BadLimit {
-                joint: joint.name.clone(),
-                reason: format!("lower limit {lo} is above upper limit {hi}"),
-            });
-        }
-        (lo, hi)
-    };
+    let (lower, upper) = limits(joint)?;
     Ok(Body {
         joint: joint.name.clone(),
         link: joint.child.link.clone(),
         kind,
         parent,
         origin,
-        axis: axis / norm,
+        axis,
         mass,
         com,
         inertia,

@@ -99,8 +99,17 @@ fn missing_child_link() {
 
 #[test]
 fn zero_mass_moving_body() {
-    assert!(matches!(err(&link_with(""), &["l1"]),
-        ModelError::NonPositiveMass { link, mass } if link == "l1" && mass == 0.0));
+    let e = err(&link_with(""), &["l1"]);
+    assert!(matches!(&e, ModelError::MasslessBody { joint, link } if joint == "j1" && link == "l1"));
+    assert!(e.to_string().contains("'j1'") && e.to_string().contains("'l1'"));
+}
+
+#[test]
+fn zero_mass_with_inertia() {
+    let urdf = link_with(&INERTIAL.replace(r#"<mass value="1"/>"#, r#"<mass value="0"/>"#));
+    let e = err(&urdf, &["l1"]);
+    assert!(matches!(&e, ModelError::MasslessInertia { link } if link == "l1"));
+    assert!(e.to_string().contains("'l1'"));
 }
 
 #[test]
@@ -116,11 +125,12 @@ fn inertia_not_positive_definite() {
     let urdf = link_with(&INERTIAL.replace(r#"ixy="0""#, r#"ixy="0.05""#));
     assert!(matches!(err(&urdf, &["l1"]),
         ModelError::InertiaNotPositiveDefinite { link, min_eigenvalue } if link == "l1" && min_eigenvalue < 0.0));
+    assert!(err(&urdf, &["l1"]).to_string().contains("'l1'"));
+    // Positive semi-definite but no rigid body: 0.02 > 0.01 + 0.
     let zero = link_with(&INERTIAL.replace(r#"izz="0.03""#, r#"izz="0""#));
-    assert!(matches!(
-        err(&zero, &["l1"]),
-        ModelError::InertiaNotPositiveDefinite { .. }
-    ));
+    let e = err(&zero, &["l1"]);
+    assert!(matches!(&e, ModelError::InertiaTriangleInequality { link, .. } if link == "link 'l1'"));
+    assert!(e.to_string().contains("'l1'"));
 }
 
 #[test]
@@ -171,24 +181,6 @@ fn other_refusals() {
         err(&dup, &["l1"]),
         ModelError::DuplicateName { what: "link", .. }
     ));
-}
-
-#[test]
-fn branching_chains_and_unmodelled_joints_are_refused() {
-    let urdf = format!(
-        r#"<robot name="t"><link name="base"/><link name="torso">{INERTIAL}</link>
-        <link name="a">{INERTIAL}</link><link name="b">{INERTIAL}</link>
-        <joint name="waist" type="revolute"><parent link="base"/><child link="torso"/><axis xyz="0 0 1"/>
-          <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
-        <joint name="ja" type="revolute"><parent link="torso"/><child link="a"/><axis xyz="0 1 0"/>
-          <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
-        <joint name="jb" type="revolute"><parent link="torso"/><child link="b"/><axis xyz="0 1 0"/>
-          <limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>"#
-    );
-    assert!(
-        matches!(err(&urdf, &["a", "b"]), ModelError::ChainsShareJoint { joint, .. } if joint == "waist")
-    );
-    assert!(matches!(err(&urdf, &["a"]), ModelError::JointOffChains { joint } if joint == "jb"));
 }
 
 #[test]

@@ -60,7 +60,7 @@ impl PathConfig {
                             expected: "at least one arm".into(),
                             found: "none".into(),
                         })?;
-                        let base = &robot.bodies[chain.first].origin;
+                        let base = &robot.bodies[chain.joints[0]].origin;
                         base.rotation * start + base.translation - grips[0]
                     }
                 };
