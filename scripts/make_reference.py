@@ -63,19 +63,41 @@ to 1e-12; Mdot - 2C skew-symmetric with Mdot from central finite differences of 
 along qd (1e-6); J and Jdot_qd against central finite differences of the frame pose
 and of J qd (1e-6); unit-norm joint axes; joint limits equal to the URDF's.
 
+Real robots (second output)
+---------------------------
+``pinocchio_robots.json`` holds the same quantities, at 20 seeded samples each, for
+URDFs of real robots from the PyPI package ``example-robot-data`` (see ROBOTS below:
+Panda with its fingers locked, UR5, Baxter with both grippers and its head and
+fingers locked, TIAGo dual, whose arms share the torso lift joint) and for
+crates/scout-dyn/tests/data/torso_tree.urdf (a small tree with a floating root held
+fixed, a head locked by name at a value, fingers locked by default and by mimic).
+The reference is Pinocchio's ``buildReducedModel`` of the full model with the
+locked joints held at their values, chosen here by the loader's documented rule,
+written independently of it: a one-DOF joint on no path from the root to an end
+effector, or named, is locked at the named value or else 0 clamped into its limits;
+a ``<mimic>`` joint at ``multiplier * leader + offset``; a floating joint (named) at
+its origin. ``locked`` in the JSON lists them, for the Rust test to compare.
+The URDFs are copied into crates/scout-dyn/tests/data/example-robot-data/ (visual and
+collision elements stripped from the large ones, so the Rust suite needs neither the
+package nor its meshes), with each robot's licence file and the package version;
+the reference is computed on the copies, and checked against the installed
+original at one state.
+
 Regenerate
 ----------
 From the repository root::
 
     python3 scripts/make_reference.py
 
-(needs numpy and Pinocchio, PyPI package ``pin``). The output,
-crates/scout-dyn/tests/data/pinocchio_reference.json, is deterministic for a given
+(needs numpy, Pinocchio (PyPI package ``pin``) and ``example-robot-data``). The
+outputs, crates/scout-dyn/tests/data/pinocchio_reference.json and
+pinocchio_robots.json with the URDF copies, are deterministic for a given
 Pinocchio / numpy version; commit it together with any change of the URDFs above.
 """
 
 import json
 import math
+import re
 import sys
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -85,6 +107,9 @@ import pinocchio as pin
 
 REPO = Path(__file__).resolve().parents[1]
 OUT = REPO / "crates/scout-dyn/tests/data/pinocchio_reference.json"
+OUT_ROBOTS = REPO / "crates/scout-dyn/tests/data/pinocchio_robots.json"
+ERD_COPY = "crates/scout-dyn/tests/data/example-robot-data"
+N_ROBOT_SAMPLES = 20
 GRAVITY = [0.0, 0.0, -9.81]
 QDD_MAX = 5.0
 N_SAMPLES = 12
@@ -388,6 +413,222 @@ def build(spec):
     }
 
 
+# ---------------------------------------------------------------------------
+# Real robots: reduced models with locked joints
+# ---------------------------------------------------------------------------
+
+# source: a path inside example-robot-data's robots/ directory, or a repository
+# path; strip: drop <visual> and <collision> from the copy; locked: joints named
+# to be held (value None: the default rule).
+ROBOTS = [
+    {"name": "panda", "source": "panda_description/urdf/panda.urdf", "licence": "panda_description/LICENSE",
+     "strip": False, "ee_frames": ["panda_hand"], "locked": {}},
+    {"name": "ur5", "source": "ur_description/urdf/ur5_robot.urdf", "licence": "ur_description/README.md",
+     "strip": False, "ee_frames": ["tool0"], "locked": {}},
+    {"name": "baxter", "source": "baxter_description/urdf/baxter.urdf", "licence": "baxter_description/LICENSE",
+     "strip": True, "ee_frames": ["left_gripper", "right_gripper"], "locked": {}},
+    {"name": "tiago_dual", "source": "tiago_description/robots/tiago_dual.urdf",
+     "licence": "tiago_description/README.md", "strip": True,
+     "ee_frames": ["arm_left_tool_link", "arm_right_tool_link"], "locked": {}},
+    {"name": "torso_tree", "urdf": "crates/scout-dyn/tests/data/torso_tree.urdf",
+     "ee_frames": ["l_tool", "r_tool"], "locked": {"base_float": None, "head_pan": 0.4}},
+]
+
+ROBOT_SEED_BASE = {"panda": 4000, "ur5": 5000, "baxter": 6000, "tiago_dual": 7000, "torso_tree": 8000}
+
+
+def erd_robots_dir():
+    """The robots/ directory of the installed example-robot-data package, and its version."""
+    from importlib.metadata import distribution
+
+    dist = distribution("example-robot-data")
+    path = Path(dist.locate_file("cmeel.prefix/share/example-robot-data/robots"))
+    assert path.is_dir(), f"example-robot-data robots directory not found at {path}"
+    return path, dist.version
+
+
+def strip_geometry(text):
+    """The URDF without <visual> and <collision> elements (meshes are not dynamics)."""
+    text = re.sub(r"<visual\b.*?</visual>\s*", "", text, flags=re.S)
+    return re.sub(r"<collision\b.*?</collision>\s*", "", text, flags=re.S)
+
+
+def copy_robots():
+    """Copies the example-robot-data URDFs the Rust tests read; returns the package version."""
+    robots, version = erd_robots_dir()
+    dest = REPO / ERD_COPY
+    dest.mkdir(parents=True, exist_ok=True)
+    lines = [
+        "# URDFs from example-robot-data",
+        "",
+        f"Copied by scripts/make_reference.py from the PyPI package example-robot-data {version}",
+        "(https://github.com/Gepetto/example-robot-data, BSD-3-Clause; each robot keeps its own",
+        "licence, in the LICENSE-* file beside it). Files marked stripped lost their <visual>",
+        "and <collision> elements (meshes), which the dynamics do not use.",
+        "",
+    ]
+    for spec in ROBOTS:
+        if "source" not in spec:
+            continue
+        text = (robots / spec["source"]).read_text()
+        if spec["strip"]:
+            text = strip_geometry(text)
+        (dest / f"{spec['name']}.urdf").write_text(text)
+        (dest / f"LICENSE-{spec['name']}").write_text((robots / spec["licence"]).read_text())
+        lines.append(f"- {spec['name']}.urdf: robots/{spec['source']}" + (" (stripped)" if spec["strip"] else ""))
+    (dest / "README.md").write_text("\n".join(lines) + "\n")
+    return version
+
+
+def robot_urdf(spec):
+    return spec.get("urdf", f"{ERD_COPY}/{spec['name']}.urdf")
+
+
+def mimic_of(path):
+    """joint name -> (leader, multiplier, offset) for the URDF's <mimic> joints."""
+    out = {}
+    for j in ET.parse(path).getroot().findall("joint"):
+        m = j.find("mimic")
+        if m is not None:
+            out[j.get("name")] = (m.get("joint"), float(m.get("multiplier", 1.0)), float(m.get("offset", 0.0)))
+    return out
+
+
+def lock_rule(xml, mimic, ee_frames, named):
+    """The locked joints and values: the loader's rule, written independently of it."""
+    on_path = set()
+    for ee in ee_frames:
+        by_child = {j["child"]: n for n, j in xml.items()}
+        link = ee
+        while link in by_child:
+            on_path.add(by_child[link])
+            link = xml[by_child[link]]["parent"]
+
+    def default(n):
+        u = xml[n]
+        if u["type"] == "continuous":
+            return 0.0
+        return min(max(0.0, u["lower"]), u["upper"])
+
+    locked = {}
+    for n, u in xml.items():
+        if u["type"] == "fixed":
+            continue
+        if n in named:
+            reason = "named"
+            value = 0.0 if u["type"] in ("floating", "planar") else (named[n] if named[n] is not None else default(n))
+        elif n in mimic:
+            continue
+        elif n not in on_path:
+            reason, value = "off_chains", default(n)
+        else:
+            continue
+        locked[n] = (value, reason)
+    for n, (leader, mult, off) in mimic.items():
+        if n not in named:
+            assert leader in locked, f"{n} mimics moving {leader}"
+            locked[n] = (mult * locked[leader][0] + off, "mimic")
+    # URDF order.
+    return {n: locked[n] for n in xml if n in locked}
+
+
+def reduced_model(path, xml, locked):
+    full = pin.buildModelFromUrdf(str(path))
+    q = pin.neutral(full)
+    ids = []
+    for n, (value, _) in locked.items():
+        jid = full.getJointId(n)
+        jm = full.joints[jid]
+        ids.append(jid)
+        if xml[n]["type"] == "continuous":
+            q[jm.idx_q], q[jm.idx_q + 1] = math.cos(value), math.sin(value)
+        elif xml[n]["type"] in ("revolute", "prismatic"):
+            q[jm.idx_q] = value
+        # floating: neutral (identity pose)
+    model = pin.buildReducedModel(full, sorted(ids), q)
+    model.gravity.linear = np.array(GRAVITY)
+    return model
+
+
+def build_robot(spec, original=None):
+    path = REPO / robot_urdf(spec)
+    xml = urdf_joints(path)
+    mimic = mimic_of(path)
+    locked = lock_rule(xml, mimic, spec["ee_frames"], spec["locked"])
+    model = reduced_model(path, xml, locked)
+    data = model.createData()
+    if original is not None:
+        # The copy has the dynamics of the installed original.
+        ref = reduced_model(original, urdf_joints(original), locked)
+        qn = pin.neutral(model)
+        assert np.abs(pin.crba(model, data, qn) - pin.crba(ref, ref.createData(), qn)).max() == 0.0
+        assert np.abs(pin.computeGeneralizedGravity(model, data, qn)
+                      - pin.computeGeneralizedGravity(ref, ref.createData(), qn)).max() == 0.0
+
+    names = []
+    for ee in spec["ee_frames"]:
+        for j in urdf_chain(xml, ee):
+            if j not in names and j not in locked:
+                names.append(j)
+    order = Ordering(model, names)
+    ee_ids = []
+    for ee in spec["ee_frames"]:
+        fid = model.getFrameId(ee)
+        assert fid < model.nframes, f"frame {ee} missing"
+        chain, jid = [], model.frames[fid].parentJoint
+        while jid != 0:
+            chain.append(model.names[jid])
+            jid = model.parents[jid]
+        assert chain[::-1] == [j for j in urdf_chain(xml, ee) if j not in locked], (ee, chain)
+        ee_ids.append((ee, fid))
+    lo, hi, vmax, types = [], [], [], []
+    for k, (n, jid) in enumerate(zip(names, order.jids)):
+        u = xml[n]
+        types.append(u["type"])
+        assert (u["type"] == "continuous") == order.unbounded[k], n
+        if u["type"] == "continuous":
+            lo.append(-math.pi)
+            hi.append(math.pi)
+        else:
+            lo.append(u["lower"])
+            hi.append(u["upper"])
+        vmax.append(u["velocity"])
+    limits = (np.array(lo), np.array(hi), np.array(vmax))
+    seeds = [ROBOT_SEED_BASE[spec["name"]] + k for k in range(1, N_ROBOT_SAMPLES + 1)]
+    samples = [sample(model, data, order, ee_ids, s, limits) for s in seeds]
+    return {
+        "name": spec["name"],
+        "urdf": robot_urdf(spec),
+        "ee_frames": spec["ee_frames"],
+        "named_locks": [{"joint": n, "value": v} for n, v in spec["locked"].items()],
+        "locked": [{"joint": n, "value": v, "reason": r} for n, (v, r) in locked.items()],
+        "joint_names": names,
+        "joint_types": types,
+        "samples": samples,
+    }
+
+
+def main_robots():
+    version = copy_robots()
+    robots, _ = erd_robots_dir()
+    models = []
+    for spec in ROBOTS:
+        original = robots / spec["source"] if "source" in spec else None
+        models.append(build_robot(spec, original))
+    out = {
+        "generator": "scripts/make_reference.py",
+        "pinocchio_version": pin.__version__,
+        "numpy_version": np.__version__,
+        "example_robot_data_version": version,
+        "gravity": GRAVITY,
+        "models": models,
+    }
+    OUT_ROBOTS.write_text(json.dumps(out, indent=None, separators=(",", ":")) + "\n")
+    n = sum(len(m["samples"]) for m in models)
+    print(f"wrote {OUT_ROBOTS.relative_to(REPO)}: {len(models)} models, {n} samples, "
+          f"{OUT_ROBOTS.stat().st_size} bytes", file=sys.stderr)
+
+
 def main():
     out = {
         "generator": "scripts/make_reference.py",
@@ -404,3 +645,4 @@ def main():
 
 if __name__ == "__main__":
     main()
+    main_robots()

@@ -20,7 +20,8 @@
 //! move and drop out of the dynamics.
 //!
 //! A link with zero mass and zero inertia is a frame (a tool frame, a sensor
-//! mount). A link inertia whose principal moments are below zero, or break the
+//! mount). Links welded to the root do not move: their inertials are only
+//! checked for finite numbers. A moving link's inertia whose principal moments are below zero, or break the
 //! triangle inequality, by at most [`INERTIA_TOLERANCE`] of the largest moment
 //! is accepted as written (CAD rounding) and noted in
 //! [`Robot::inertia_notes`]. Tags the dynamics do not need (`<visual>`,
@@ -41,9 +42,7 @@ use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 use crate::actuator::Actuator;
 use crate::error::ModelError;
 use crate::friction::Friction;
-use crate::model::{
-    Body, Chain, InertiaNote, JointKind, LockReason, LockedJoint, Robot, GRAVITY,
-};
+use crate::model::{Body, Chain, InertiaNote, JointKind, LockReason, LockedJoint, Robot, GRAVITY};
 use crate::spatial::{axis_angle, Transform};
 
 /// Default Stribeck velocity (rad/s) for friction read from a URDF, whose
@@ -183,7 +182,7 @@ fn pose(p: &urdf_rs::Pose, owner: &str) -> Result<Transform, ModelError> {
     Ok(Transform::from_xyz_rpy(p.xyz.0, p.rpy.0))
 }
 
-fn inertial(link: &urdf_rs::Link, notes: &mut Vec<InertiaNote>) -> Result<Inertial, ModelError> {
+fn inertial(link: &urdf_rs::Link) -> Result<Inertial, ModelError> {
     let i = &link.inertial;
     let t = pose(&i.origin, &link.name)?;
     let m = i.mass.value;
@@ -197,42 +196,6 @@ fn inertial(link: &urdf_rs::Link, notes: &mut Vec<InertiaNote>) -> Result<Inerti
     let local = Matrix3::new(
         n.ixx, n.ixy, n.ixz, n.ixy, n.iyy, n.iyz, n.ixz, n.iyz, n.izz,
     );
-    if m < 0.0 {
-        return Err(ModelError::NonPositiveMass {
-            link: link.name.clone(),
-            mass: m,
-        });
-    }
-    if m == 0.0 {
-        if local.iter().any(|x| *x != 0.0) {
-            return Err(ModelError::MasslessInertia {
-                link: link.name.clone(),
-            });
-        }
-    } else {
-        let mut e = SymmetricEigen::new(local).eigenvalues;
-        e.as_mut_slice().sort_by(f64::total_cmp);
-        let moments = [e[0], e[1], e[2]];
-        let tol = INERTIA_TOLERANCE * moments[2].max(0.0);
-        if moments[0].is_nan() || moments[0] < -tol {
-            return Err(ModelError::InertiaNotPositiveDefinite {
-                link: link.name.clone(),
-                min_eigenvalue: moments[0],
-            });
-        }
-        if moments[2] > moments[0] + moments[1] + tol {
-            return Err(ModelError::InertiaTriangleInequality {
-                link: format!("link '{}'", link.name),
-                moments,
-            });
-        }
-        if moments[0] < 0.0 || moments[2] > moments[0] + moments[1] {
-            notes.push(InertiaNote {
-                link: link.name.clone(),
-                moments,
-            });
-        }
-    }
     // The inertial frame's rotation: I_link = R I R^T.
     let r = t.rotation;
     Ok(Inertial {
@@ -240,6 +203,54 @@ fn inertial(link: &urdf_rs::Link, notes: &mut Vec<InertiaNote>) -> Result<Inerti
         com: t.translation,
         inertia: r * local * r.transpose(),
     })
+}
+
+/// Checks that a moving link's inertial is physical: mass not negative, a
+/// zero mass with a zero inertia (a frame), principal moments not below zero
+/// and within the triangle inequality up to [`INERTIA_TOLERANCE`] (noted when
+/// only within the tolerance).
+fn check_physical(
+    link: &str,
+    i: &Inertial,
+    notes: &mut Vec<InertiaNote>,
+) -> Result<(), ModelError> {
+    if i.mass < 0.0 {
+        return Err(ModelError::NonPositiveMass {
+            link: link.to_string(),
+            mass: i.mass,
+        });
+    }
+    if i.mass == 0.0 {
+        if i.inertia.iter().any(|x| *x != 0.0) {
+            return Err(ModelError::MasslessInertia {
+                link: link.to_string(),
+            });
+        }
+        return Ok(());
+    }
+    let mut e = SymmetricEigen::new(i.inertia).eigenvalues;
+    e.as_mut_slice().sort_by(f64::total_cmp);
+    let moments = [e[0], e[1], e[2]];
+    let tol = INERTIA_TOLERANCE * moments[2].max(0.0);
+    if moments[0].is_nan() || moments[0] < -tol {
+        return Err(ModelError::InertiaNotPositiveDefinite {
+            link: link.to_string(),
+            min_eigenvalue: moments[0],
+        });
+    }
+    if moments[2] > moments[0] + moments[1] + tol {
+        return Err(ModelError::InertiaTriangleInequality {
+            link: format!("link '{link}'"),
+            moments,
+        });
+    }
+    if moments[0] < 0.0 || moments[2] > moments[0] + moments[1] {
+        notes.push(InertiaNote {
+            link: link.to_string(),
+            moments,
+        });
+    }
+    Ok(())
 }
 
 /// Accumulates inertials expressed in one frame: mass, first moment, and
@@ -552,12 +563,16 @@ fn lock_joints(
                 continue;
             }
             let Some(mimic) = &joint.mimic else { continue };
-            let leader = *t.joint_index.get(mimic.joint.as_str()).ok_or_else(|| {
-                ModelError::BadLock {
-                    joint: joint.name.clone(),
-                    reason: format!("it mimics joint '{}', which the URDF does not define", mimic.joint),
-                }
-            })?;
+            let leader =
+                *t.joint_index
+                    .get(mimic.joint.as_str())
+                    .ok_or_else(|| ModelError::BadLock {
+                        joint: joint.name.clone(),
+                        reason: format!(
+                            "it mimics joint '{}', which the URDF does not define",
+                            mimic.joint
+                        ),
+                    })?;
             if moving[leader] {
                 return Err(ModelError::MimicOfMovingJoint {
                     joint: joint.name.clone(),
@@ -651,13 +666,9 @@ fn build(robot: &urdf_rs::Robot, options: &UrdfOptions) -> Result<Robot, ModelEr
         });
     }
 
-    // Inertials of every link, validated once.
+    // Inertials of every link; those that move are checked in `moving_body`.
     let mut inertia_notes = Vec::new();
-    let inertials: Vec<Inertial> = robot
-        .links
-        .iter()
-        .map(|l| inertial(l, &mut inertia_notes))
-        .collect::<Result<_, _>>()?;
+    let inertials: Vec<Inertial> = robot.links.iter().map(inertial).collect::<Result<_, _>>()?;
 
     let mut bodies: Vec<Body> = Vec::new();
     let mut chains: Vec<Chain> = Vec::new();
@@ -679,7 +690,15 @@ fn build(robot: &urdf_rs::Robot, options: &UrdfOptions) -> Result<Robot, ModelEr
                 None => {
                     let joint = &robot.joints[j];
                     let origin = acc.compose(&pose(&joint.origin, &joint.name)?);
-                    let body = moving_body(&t, &rigid, &inertials, j, parent, origin)?;
+                    let body = moving_body(
+                        &t,
+                        &rigid,
+                        &inertials,
+                        &mut inertia_notes,
+                        j,
+                        parent,
+                        origin,
+                    )?;
                     bodies.push(body);
                     let (f, a) = joint_dynamics(joint)?;
                     friction.push(f);
@@ -742,10 +761,12 @@ fn joint_motion(kind: JointKind, axis: &Vector3<f64>, v: f64) -> Transform {
     }
 }
 
+#[allow(clippy::too_many_arguments)]
 fn moving_body(
     t: &Tree,
     rigid: &[Option<Transform>],
     inertials: &[Inertial],
+    notes: &mut Vec<InertiaNote>,
     j: usize,
     parent: Option<usize>,
     origin: Transform,
@@ -762,6 +783,7 @@ fn moving_body(
     let mut sum = MassSum::default();
     let mut stack = vec![(t.child_link[j], Transform::identity())];
     while let Some((l, body_from_link)) = stack.pop() {
+        check_physical(&t.robot.links[l].name, &inertials[l], notes)?;
         sum.add(&body_from_link, &inertials[l]);
         for &cj in &t.children[l] {
             if let Some(r) = &rigid[cj] {

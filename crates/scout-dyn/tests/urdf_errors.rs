@@ -100,7 +100,9 @@ fn missing_child_link() {
 #[test]
 fn zero_mass_moving_body() {
     let e = err(&link_with(""), &["l1"]);
-    assert!(matches!(&e, ModelError::MasslessBody { joint, link } if joint == "j1" && link == "l1"));
+    assert!(
+        matches!(&e, ModelError::MasslessBody { joint, link } if joint == "j1" && link == "l1")
+    );
     assert!(e.to_string().contains("'j1'") && e.to_string().contains("'l1'"));
 }
 
@@ -129,7 +131,9 @@ fn inertia_not_positive_definite() {
     // Positive semi-definite but no rigid body: 0.02 > 0.01 + 0.
     let zero = link_with(&INERTIAL.replace(r#"izz="0.03""#, r#"izz="0""#));
     let e = err(&zero, &["l1"]);
-    assert!(matches!(&e, ModelError::InertiaTriangleInequality { link, .. } if link == "link 'l1'"));
+    assert!(
+        matches!(&e, ModelError::InertiaTriangleInequality { link, .. } if link == "link 'l1'")
+    );
     assert!(e.to_string().contains("'l1'"));
 }
 
