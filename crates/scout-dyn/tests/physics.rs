@@ -7,6 +7,9 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use scout_dyn::{Elbow, Friction, IkMethod, ModelError, Robot};
 
+mod common;
+use common::random_state;
+
 fn rotated() -> Robot {
     let path = format!(
         "{}/tests/data/rotated_inertia.urdf",
@@ -17,28 +20,6 @@ fn rotated() -> Robot {
 
 fn models() -> Vec<(&'static str, Robot)> {
     vec![("scout", Robot::scout()), ("rotated_inertia", rotated())]
-}
-
-/// A random state within the joint limits (continuous joints in [-pi, pi]).
-fn random_state(robot: &Robot, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
-    let q = robot
-        .bodies
-        .iter()
-        .map(|b| {
-            let (lo, hi) = if b.lower.is_finite() {
-                (b.lower, b.upper)
-            } else {
-                (-3.1, 3.1)
-            };
-            rng.random_range(lo..hi)
-        })
-        .collect();
-    let qd = robot
-        .actuators
-        .iter()
-        .map(|a| rng.random_range(-a.no_load_speed..a.no_load_speed))
-        .collect();
-    (q, qd)
 }
 
 #[test]
