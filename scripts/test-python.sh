@@ -16,9 +16,13 @@ if [ ! -x "$VENV/bin/python" ]; then
 fi
 PY="$VENV/bin/python"
 "$PY" -m pip install --quiet --upgrade pip
-# Test dependencies first (wheels only), then the package itself.
-"$PY" -m pip install --quiet --only-binary=:all: \
-    pytest numpy scipy pin mcap jsonschema nbclient nbformat ipykernel matplotlib
+# The package's dependencies and its `test` extra (one list, in py/pyproject.toml)
+# first, wheels only; then the package itself.
+mapfile -t DEPS < <("$PY" -c '
+import sys, tomllib
+p = tomllib.load(open(sys.argv[1], "rb"))["project"]
+print("\n".join(p["dependencies"] + p["optional-dependencies"]["test"]))' py/pyproject.toml)
+"$PY" -m pip install --quiet --only-binary=:all: "${DEPS[@]}"
 "$PY" -m pip install --quiet ./py
 
 if [ -z "${COOPARM_BIN:-}" ]; then

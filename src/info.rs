@@ -4,11 +4,32 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use anyhow::Context;
-use scout_dyn::{JointKind, Robot};
+use scout_dyn::{JointKind, JointLock, Robot, UrdfOptions};
 
-/// Loads the model (the embedded Scout, or `urdf` with end effectors `ee`)
-/// and prints its description.
-pub fn run(urdf: Option<&Path>, ee: &[String]) -> anyhow::Result<()> {
+/// A `--lock` argument: `joint` (0 clamped into its limits) or `joint=value`.
+pub fn parse_lock(arg: &str) -> Result<(String, Option<f64>), String> {
+    match arg.split_once('=') {
+        None if !arg.is_empty() => Ok((arg.to_string(), None)),
+        Some((joint, value)) if !joint.is_empty() => {
+            let v: f64 = value.trim().parse().map_err(|_| {
+                format!("'{value}' is not a number: give --lock JOINT or --lock JOINT=VALUE")
+            })?;
+            Ok((joint.to_string(), Some(v)))
+        }
+        _ => Err("give --lock JOINT or --lock JOINT=VALUE".into()),
+    }
+}
+
+/// Loads the model (the embedded Scout, or `urdf` with end effectors `ee`
+/// and the joints in `locks` held fixed) and prints its description.
+pub fn run(
+    urdf: Option<&Path>,
+    ee: &[String],
+    locks: &[(String, Option<f64>)],
+) -> anyhow::Result<()> {
+    if urdf.is_none() && !locks.is_empty() {
+        anyhow::bail!("--lock needs --urdf: the embedded Scout has no joint to lock");
+    }
     let robot = match urdf {
         None if ee.is_empty() => Robot::scout(),
         // The embedded Scout with other end-effector links (as the
@@ -24,7 +45,18 @@ pub fn run(urdf: Option<&Path>, ee: &[String]) -> anyhow::Result<()> {
         }
         Some(path) => {
             let ee: Vec<&str> = ee.iter().map(String::as_str).collect();
-            Robot::from_urdf_file(path, &ee)
+            let locked: Vec<JointLock> = locks
+                .iter()
+                .map(|(joint, value)| JointLock {
+                    joint,
+                    value: *value,
+                })
+                .collect();
+            let options = UrdfOptions {
+                end_effectors: &ee,
+                locked: &locked,
+            };
+            Robot::from_urdf_file_with(path, &options)
                 .with_context(|| format!("loading {}", path.display()))?
         }
     };
@@ -49,10 +81,8 @@ pub fn describe(robot: &Robot) -> String {
     for (c, chain) in robot.chains.iter().enumerate() {
         let _ = writeln!(
             s,
-            "\nchain {c}: end effector '{}', q[{}..{}]",
-            chain.end_effector,
-            chain.first,
-            chain.first + chain.dof
+            "\nchain {c}: end effector '{}', q{:?}",
+            chain.end_effector, chain.joints
         );
         let _ = writeln!(
             s,
@@ -69,7 +99,7 @@ pub fn describe(robot: &Robot) -> String {
             "no-load",
             "friction v/d/s/eps"
         );
-        for k in chain.first..chain.first + chain.dof {
+        for &k in &chain.joints {
             let b = &robot.bodies[k];
             let a = &robot.actuators[k];
             let f = &robot.friction[k];
@@ -112,6 +142,36 @@ pub fn describe(robot: &Robot) -> String {
             tip.x, tip.y, tip.z
         );
     }
+    if !robot.chains_independent() {
+        let _ = writeln!(
+            s,
+            "\nthe chains share joints (a torso): M couples the arms through them"
+        );
+    }
+    if !robot.locked.is_empty() {
+        let _ = writeln!(
+            s,
+            "\nlocked joints (held fixed, merged into their parent link):"
+        );
+        for l in &robot.locked {
+            let _ = writeln!(
+                s,
+                "  {:<28} {:<10} at {:>9.4}  {}",
+                l.joint,
+                l.kind,
+                l.value,
+                l.reason.describe()
+            );
+        }
+    }
+    for n in &robot.inertia_notes {
+        let _ = writeln!(
+            s,
+            "\nnote: link '{}' has principal moments {:?} kg m^2, outside the physical set by \
+             less than the rounding tolerance; used as written",
+            n.link, n.moments
+        );
+    }
     s
 }
 
@@ -129,5 +189,49 @@ mod tests {
         }
         assert!(text.contains("0.2310") && text.contains("0.550") && text.contains("5.850"));
         assert!(text.contains("2 chains, 6 joints"));
+        assert!(!text.contains("locked joints"));
+    }
+
+    #[test]
+    fn lock_arguments_parse_and_bad_ones_are_refused() {
+        assert_eq!(parse_lock("head_pan"), Ok(("head_pan".into(), None)));
+        assert_eq!(
+            parse_lock("head_pan=0.25"),
+            Ok(("head_pan".into(), Some(0.25)))
+        );
+        assert!(parse_lock("head_pan=up")
+            .expect_err("not a number")
+            .contains("'up'"));
+        assert!(parse_lock("=1").is_err() && parse_lock("").is_err());
+    }
+
+    #[test]
+    fn urdf_description_lists_locked_joints_and_why() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("crates/scout-dyn/tests/data/torso_tree.urdf");
+        let options = UrdfOptions {
+            end_effectors: &["l_tool", "r_tool"],
+            locked: &[
+                JointLock {
+                    joint: "base_float",
+                    value: None,
+                },
+                JointLock {
+                    joint: "head_pan",
+                    value: Some(0.4),
+                },
+            ],
+        };
+        let text = describe(&Robot::from_urdf_file_with(&path, &options).expect("loads"));
+        assert!(text.contains("share joints"), "{text}");
+        for (joint, why) in [
+            ("base_float", "named by the user"),
+            ("head_pan", "named by the user"),
+            ("l_finger_a_joint", "on no chain"),
+            ("l_finger_b_joint", "mimics"),
+        ] {
+            let line = text.lines().find(|l| l.contains(joint)).expect(joint);
+            assert!(line.contains(why), "{line}");
+        }
     }
 }

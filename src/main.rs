@@ -51,6 +51,11 @@ enum Command {
         /// End-effector links of the URDF, comma-separated (default: every leaf link).
         #[arg(long, value_delimiter = ',')]
         ee: Vec<String>,
+        /// A joint to hold fixed, `JOINT` (at 0 clamped into its limits) or
+        /// `JOINT=VALUE` (rad or m); repeatable. Joints on no chain to an end
+        /// effector are locked anyway.
+        #[arg(long = "lock", value_parser = info::parse_lock)]
+        locks: Vec<(String, Option<f64>)>,
     },
     /// One closed-loop simulation along the configured path; prints a summary
     /// and records every step to MCAP.
@@ -138,7 +143,7 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Info { urdf, ee } => info::run(urdf.as_deref(), &ee),
+        Command::Info { urdf, ee, locks } => info::run(urdf.as_deref(), &ee, &locks),
         Command::Simulate {
             controller,
             payload,

@@ -23,7 +23,8 @@ pub(crate) enum EndEffector {
     Name(String),
 }
 
-/// A robot of independent serial chains on one fixed base.
+/// A robot: a kinematic tree of moving joints on one fixed base, one chain
+/// per end effector, the other joints locked.
 #[pyclass(module = "cooparm._core", name = "Robot", frozen)]
 pub(crate) struct Robot {
     robot: RsRobot,
@@ -35,6 +36,28 @@ impl Robot {
     fn wrap(robot: RsRobot) -> Self {
         let data = Mutex::new(robot.data());
         Self { robot, data }
+    }
+
+    fn build(
+        text: &str,
+        end_effectors: &[String],
+        locked: &std::collections::BTreeMap<String, Option<f64>>,
+    ) -> PyResult<Self> {
+        let ee: Vec<&str> = end_effectors.iter().map(String::as_str).collect();
+        let locks: Vec<scout_dyn::JointLock> = locked
+            .iter()
+            .map(|(joint, value)| scout_dyn::JointLock {
+                joint,
+                value: *value,
+            })
+            .collect();
+        let options = scout_dyn::UrdfOptions {
+            end_effectors: &ee,
+            locked: &locks,
+        };
+        Ok(Self::wrap(
+            RsRobot::from_urdf_with(text, &options).map_err(model_err)?,
+        ))
     }
 
     fn ee(&self, ee: &EndEffector) -> PyResult<usize> {
@@ -106,43 +129,85 @@ impl Robot {
     }
 
     /// From URDF text (a string starting with `<`) or a file path; `None`
-    /// or empty `end_effectors` means every leaf link.
+    /// or empty `end_effectors` means every leaf link. `locked` maps joint
+    /// names to the position to hold them at (`None`: 0 clamped into the
+    /// limits); joints on no chain are locked anyway.
     #[staticmethod]
-    #[pyo3(signature = (text_or_path, end_effectors = None))]
+    #[pyo3(signature = (text_or_path, end_effectors = None, locked = None))]
     fn from_urdf(
         text_or_path: &Bound<'_, PyAny>,
         end_effectors: Option<Vec<String>>,
+        locked: Option<std::collections::BTreeMap<String, Option<f64>>>,
     ) -> PyResult<Self> {
         let ee = end_effectors.unwrap_or_default();
+        let locked = locked.unwrap_or_default();
         if let Ok(text) = text_or_path.extract::<String>() {
             if text.trim_start().starts_with('<') {
-                return Self::from_urdf_str(&text, ee);
+                return Self::build(&text, &ee, &locked);
             }
         }
-        Self::from_urdf_file(text_or_path.extract()?, ee)
+        let path: std::path::PathBuf = text_or_path.extract()?;
+        let text = scout_dyn::read_urdf_file(&path).map_err(model_err)?;
+        Self::build(&text, &ee, &locked)
     }
 
     /// From URDF text; an empty `end_effectors` means every leaf link.
     #[staticmethod]
-    #[pyo3(signature = (text, end_effectors = Vec::new()))]
-    fn from_urdf_str(text: &str, end_effectors: Vec<String>) -> PyResult<Self> {
-        let ee: Vec<&str> = end_effectors.iter().map(String::as_str).collect();
-        let r = if ee.is_empty() {
-            RsRobot::from_urdf_str_auto(text)
-        } else {
-            RsRobot::from_urdf_str(text, &ee)
-        };
-        Ok(Self::wrap(r.map_err(model_err)?))
+    #[pyo3(signature = (text, end_effectors = Vec::new(), locked = None))]
+    fn from_urdf_str(
+        text: &str,
+        end_effectors: Vec<String>,
+        locked: Option<std::collections::BTreeMap<String, Option<f64>>>,
+    ) -> PyResult<Self> {
+        Self::build(text, &end_effectors, &locked.unwrap_or_default())
     }
 
     /// From a URDF file; an empty `end_effectors` means every leaf link.
     #[staticmethod]
-    #[pyo3(signature = (path, end_effectors = Vec::new()))]
-    fn from_urdf_file(path: std::path::PathBuf, end_effectors: Vec<String>) -> PyResult<Self> {
-        let ee: Vec<&str> = end_effectors.iter().map(String::as_str).collect();
-        Ok(Self::wrap(
-            RsRobot::from_urdf_file(&path, &ee).map_err(model_err)?,
-        ))
+    #[pyo3(signature = (path, end_effectors = Vec::new(), locked = None))]
+    fn from_urdf_file(
+        path: std::path::PathBuf,
+        end_effectors: Vec<String>,
+        locked: Option<std::collections::BTreeMap<String, Option<f64>>>,
+    ) -> PyResult<Self> {
+        let text = scout_dyn::read_urdf_file(&path).map_err(model_err)?;
+        Self::build(&text, &end_effectors, &locked.unwrap_or_default())
+    }
+
+    /// The joints held fixed: `(name, URDF type, value, reason)` with reason
+    /// `"off_chains"`, `"named"` or `"mimic"`, in URDF order.
+    #[getter]
+    fn locked_joints(&self) -> Vec<(String, String, f64, &'static str)> {
+        self.robot
+            .locked
+            .iter()
+            .map(|l| {
+                let reason = match l.reason {
+                    scout_dyn::LockReason::OffChains => "off_chains",
+                    scout_dyn::LockReason::Named => "named",
+                    scout_dyn::LockReason::Mimic => "mimic",
+                };
+                (l.joint.clone(), l.kind.clone(), l.value, reason)
+            })
+            .collect()
+    }
+
+    /// For each end effector, the indices in `q` of the joints it depends
+    /// on, base to tip (a joint shared by two arms is in both).
+    #[getter]
+    fn chain_joints(&self) -> Vec<Vec<usize>> {
+        self.robot.chains.iter().map(|c| c.joints.clone()).collect()
+    }
+
+    /// Links whose inertia was accepted within the rounding tolerance:
+    /// `(link, principal moments ascending)`.
+    #[getter]
+    fn inertia_notes(&self) -> Vec<(String, [f64; 3])> {
+        self.robot
+            .inertia_notes
+            .iter()
+            .map(|n| (n.link.clone(), n.moments))
+            .collect()
     }
 
     #[getter]
@@ -362,7 +427,7 @@ impl Robot {
                 ))
             }
         };
-        let dof = self.robot.chains[ee].dof;
+        let dof = self.robot.chains[ee].dof();
         let seed = seed.map(|s| vector("seed", &s, dof)).transpose()?;
         let sol = self
             .robot

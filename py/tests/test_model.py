@@ -129,5 +129,8 @@ def test_user_urdf_text_and_path(tmp_path):
     q = np.arange(6) * 0.1
     np.testing.assert_array_equal(a.mass_matrix(q), b.mass_matrix(q))
     assert c.dof == 6 and sorted(c.end_effectors) == ["l_ee", "r_ee"]
-    with pytest.raises(cooparm.ModelError):  # r_joint1 would be on no chain
-        cooparm.Robot.from_urdf(str(path), ["l_ee"])
+    # One arm: the other arm's joints are on no chain and locked.
+    left = cooparm.Robot.from_urdf(str(path), ["l_ee"])
+    assert left.joint_names == ["l_joint1", "l_joint2", "l_joint3"]
+    assert [j[0] for j in left.locked_joints] == ["r_joint1", "r_joint2", "r_joint3"]
+    assert all(j[3] == "off_chains" for j in left.locked_joints)

@@ -6,7 +6,7 @@ docstring; a complex array raises ``DTypeError``. Units are SI, angles radians.
 """
 
 from os import PathLike
-from typing import Any, Dict, List, Literal, Optional, Sequence, Tuple, Union, overload
+from typing import Any, Dict, List, Literal, Mapping, Optional, Sequence, Tuple, Union, overload
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -113,19 +113,35 @@ def psa_general(A0: ArrayLike, B0: ArrayLike, Q: ArrayLike, R: ArrayLike, order:
 
 # --- robot model --------------------------------------------------------------
 class Robot:
-    """Independent serial chains on a fixed base; ``q`` chain by chain (Scout: right arm
-    then left arm, eq 53). End effectors by index or link name."""
+    """A kinematic tree of moving joints on a fixed base, one chain per end effector, the
+    other joints locked; ``q`` in the order met walking to each end effector in turn (Scout:
+    right arm then left arm, eq 53). End effectors by index or link name."""
     @staticmethod
     def scout() -> Robot:
         """The embedded Scout (6 DOF)."""
     @staticmethod
-    def from_urdf(text_or_path: Union[str, PathLike[str]], end_effectors: Optional[Sequence[str]] = None) -> Robot:
+    def from_urdf(text_or_path: Union[str, PathLike[str]], end_effectors: Optional[Sequence[str]] = None,
+                  locked: Optional[Mapping[str, Optional[float]]] = None) -> Robot:
         """URDF text (starting with ``<``) or a file path; ``None`` end effectors: every leaf link.
-        Raises :class:`ModelError`."""
+        ``locked``: joint name -> position to hold it at (``None``: 0 clamped into its limits;
+        floating and planar joints take ``None`` and are held at their origin); joints on no
+        chain to an end effector are locked anyway, mimic joints follow their locked leader.
+        Raises :class:`ModelError` naming the link or joint at fault."""
     @staticmethod
-    def from_urdf_str(text: str, end_effectors: Sequence[str] = ...) -> Robot: ...
+    def from_urdf_str(text: str, end_effectors: Sequence[str] = ...,
+                      locked: Optional[Mapping[str, Optional[float]]] = None) -> Robot: ...
     @staticmethod
-    def from_urdf_file(path: Union[str, PathLike[str]], end_effectors: Sequence[str] = ...) -> Robot: ...
+    def from_urdf_file(path: Union[str, PathLike[str]], end_effectors: Sequence[str] = ...,
+                       locked: Optional[Mapping[str, Optional[float]]] = None) -> Robot: ...
+    @property
+    def locked_joints(self) -> List[Tuple[str, str, float, Literal["off_chains", "named", "mimic"]]]:
+        """``(name, URDF type, value, reason)`` of every locked joint, in URDF order."""
+    @property
+    def chain_joints(self) -> List[List[int]]:
+        """Per end effector, the indices in ``q`` of the joints it depends on (shared ones in both)."""
+    @property
+    def inertia_notes(self) -> List[Tuple[str, Tuple[float, float, float]]]:
+        """Links whose inertia was accepted within the rounding tolerance, with their principal moments."""
     @property
     def dof(self) -> int: ...
     @property
