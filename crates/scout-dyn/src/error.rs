@@ -76,7 +76,7 @@ pub enum ModelError {
         link: String,
     },
     /// A link is the child of two joints, or links form a cycle.
-    #[error("link '{link}' closes a kinematic loop ({detail}); only trees of serial chains are supported")]
+    #[error("link '{link}' closes a kinematic loop ({detail}); only kinematic trees are supported")]
     KinematicLoop {
         /// A link on the loop.
         link: String,
