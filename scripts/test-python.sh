@@ -16,9 +16,16 @@ if [ ! -x "$VENV/bin/python" ]; then
 fi
 PY="$VENV/bin/python"
 "$PY" -m pip install --quiet --upgrade pip
-# Test dependencies first (wheels only), then the package itself.
-"$PY" -m pip install --quiet --only-binary=:all: \
-    pytest numpy scipy pin mcap jsonschema nbclient nbformat ipykernel matplotlib
+# Test dependencies first (wheels only): the package's dependencies and the
+# `test` extra of py/pyproject.toml, their one list (mujoco included: the
+# second plant's tests run, never skipped). Then the package itself.
+mapfile -t TEST_DEPS < <("$PY" -c '
+import sys, tomllib
+with open(sys.argv[1], "rb") as f:
+    p = tomllib.load(f)["project"]
+print("\n".join(p["dependencies"] + p["optional-dependencies"]["test"]))
+' py/pyproject.toml)
+"$PY" -m pip install --quiet --only-binary=:all: "${TEST_DEPS[@]}"
 "$PY" -m pip install --quiet ./py
 
 if [ -z "${COOPARM_BIN:-}" ]; then

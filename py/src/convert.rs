@@ -69,7 +69,7 @@ impl ArrayIn<'_> {
     }
 }
 
-fn check_finite(name: &str, values: impl IntoIterator<Item = f64>) -> PyResult<()> {
+pub(crate) fn check_finite(name: &str, values: impl IntoIterator<Item = f64>) -> PyResult<()> {
     if values.into_iter().all(f64::is_finite) {
         Ok(())
     } else {
@@ -196,4 +196,25 @@ pub(crate) fn dmat<'py>(py: Python<'py>, m: &DMatrix<f64>) -> Bound<'py, PyArray
 /// A slice as a new 1-D float64 array.
 pub(crate) fn vec1<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyArray1<f64>> {
     Array1::from(v.to_vec()).into_pyarray(py)
+}
+
+/// A 1-D array of exactly `N` finite entries, copied into a fixed array
+/// (no heap allocation on the Rust side).
+pub(crate) fn fixed<const N: usize>(name: &str, a: &ArrayIn<'_>) -> PyResult<[f64; N]> {
+    let v = a.values(name)?;
+    if v.ndim() != 1 || v.len() != N {
+        return Err(err(
+            Kind::Shape,
+            format!(
+                "{name} must be a 1-D array of length {N}, got shape {:?}",
+                v.shape()
+            ),
+        ));
+    }
+    let mut out = [0.0; N];
+    for (o, x) in out.iter_mut().zip(v.iter()) {
+        *o = *x;
+    }
+    check_finite(name, out)?;
+    Ok(out)
 }

@@ -8,9 +8,12 @@
 //! nothing here unwraps, so no panic reaches Python.
 #![allow(non_snake_case)]
 
+mod controllers;
 mod convert;
 mod errors;
+mod load;
 mod model;
+mod recording;
 mod sim;
 mod solvers;
 
@@ -26,6 +29,10 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
         scout_dyn::SCOUT_END_EFFECTORS.to_vec(),
     )?;
     m.add("GRAVITY", scout_dyn::GRAVITY)?;
+    m.add(
+        "PLANT_SIGN_SMOOTHING",
+        ::dlcc::perturbed_plant::PLANT_SIGN_SMOOTHING,
+    )?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_function(wrap_pyfunction!(solvers::care, m)?)?;
     m.add_function(wrap_pyfunction!(solvers::care_residual, m)?)?;
@@ -39,11 +46,17 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<solvers::PsaSeries>()?;
     m.add_class::<solvers::PsaGeneral>()?;
     m.add_class::<model::Robot>()?;
+    m.add_class::<controllers::Osmc>()?;
+    m.add_class::<controllers::Sdre>()?;
+    m.add_class::<controllers::StepResult>()?;
+    m.add_class::<load::Payload>()?;
+    m.add_class::<load::LoadDistribution>()?;
     m.add_function(wrap_pyfunction!(sim::default_config_json, m)?)?;
     m.add_function(wrap_pyfunction!(sim::config_toml, m)?)?;
     m.add_function(wrap_pyfunction!(sim::config_json, m)?)?;
     m.add_function(wrap_pyfunction!(sim::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(sim::run_dlcc, m)?)?;
     m.add_function(wrap_pyfunction!(sim::physical_limit, m)?)?;
+    m.add_function(wrap_pyfunction!(recording::write_recording, m)?)?;
     Ok(())
 }

@@ -32,7 +32,12 @@ pub(crate) struct Robot {
 }
 
 impl Robot {
-    fn wrap(robot: RsRobot) -> Self {
+    /// The Rust model.
+    pub(crate) fn model(&self) -> &RsRobot {
+        &self.robot
+    }
+
+    pub(crate) fn wrap(robot: RsRobot) -> Self {
         let data = Mutex::new(robot.data());
         Self { robot, data }
     }
@@ -189,6 +194,34 @@ impl Robot {
         let lo: Vec<f64> = self.robot.bodies.iter().map(|b| b.lower).collect();
         let hi: Vec<f64> = self.robot.bodies.iter().map(|b| b.upper).collect();
         (vec1(py, &lo), vec1(py, &hi))
+    }
+
+    /// Friction of eq (41) per joint: `(viscous, dynamic, static,
+    /// stribeck_velocity)`, each (n,).
+    #[getter]
+    fn friction_parameters<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> (Py1<'py>, Py1<'py>, Py1<'py>, Py1<'py>) {
+        let f = &self.robot.friction;
+        let col = |g: &dyn Fn(&scout_dyn::Friction) -> f64| {
+            vec1(py, &f.iter().map(g).collect::<Vec<f64>>())
+        };
+        (
+            col(&|f| f.viscous),
+            col(&|f| f.dynamic),
+            col(&|f| f.static_),
+            col(&|f| f.stribeck_velocity),
+        )
+    }
+
+    /// The motors of eq (52): `(stall_torque, no_load_speed)`, each (n,).
+    #[getter]
+    fn motor_envelope<'py>(&self, py: Python<'py>) -> (Py1<'py>, Py1<'py>) {
+        let a = &self.robot.actuators;
+        let stall: Vec<f64> = a.iter().map(|a| a.stall_torque).collect();
+        let speed: Vec<f64> = a.iter().map(|a| a.no_load_speed).collect();
+        (vec1(py, &stall), vec1(py, &speed))
     }
 
     fn mass_matrix<'py>(&self, py: Python<'py>, q: ArrayIn<'py>) -> PyResult<Py2<'py>> {

@@ -17,7 +17,11 @@ use crate::errors::{dlcc_err, err, Kind};
 /// as the TOML), or a file; the default when all are `None`. Every route goes
 /// through [`Config::from_toml_str`] or [`Config::load`], so keys are checked
 /// the same way as by the CLI.
-fn config(toml: Option<&str>, json: Option<&str>, path: Option<&str>) -> PyResult<Config> {
+pub(crate) fn config(
+    toml: Option<&str>,
+    json: Option<&str>,
+    path: Option<&str>,
+) -> PyResult<Config> {
     match (toml, json, path) {
         (Some(t), None, None) => Config::from_toml_str(t).map_err(dlcc_err),
         (None, Some(j), None) => {

@@ -14,6 +14,7 @@
 //! | [`names`] | enumerations chosen by name (`named_enum!`): one parsing rule and error for the file, the CLI and Python |
 //! | [`record`] | per-step and per-trial records: states, references, torques and clipping, sliding variables, `E(t)` of eq (59), load shares |
 //! | [`mcap_out`] | the MCAP recording (JSON channels for Foxglove, `foxglove.JointStates` for its 3D panel), written atomically |
+//! | [`stepper`] | a scenario's controller with its reference, stepped by an outside plant (Python, MuJoCo) |
 //! | [`output_file`] | an output file written under a temporary name and renamed when complete; which targets are refused (links, devices, FIFOs, inputs), stale temporaries removed |
 //!
 //! The adaptor that drives the path on the robot's serial drive loop
@@ -39,6 +40,7 @@ pub mod record;
 pub mod scenario;
 pub mod search;
 pub mod simulate;
+pub mod stepper;
 
 pub use config::Config;
 pub use error::{DlccError, Result};

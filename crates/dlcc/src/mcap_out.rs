@@ -345,6 +345,57 @@ impl McapRecorder {
         )
     }
 
+    /// Publishes `message` (a JSON object) on `topic` at `t` (s), stamped
+    /// like every other message, on a channel whose JSON Schema
+    /// `schema_name` is `schema`: channels of another plant (the MuJoCo
+    /// plant's payload pose and grip forces).
+    pub fn write_json(
+        &mut self,
+        topic: &str,
+        schema_name: &str,
+        schema: &Value,
+        t: f64,
+        message: Value,
+    ) -> Result<()> {
+        let ns = nanos(t)?;
+        let channel_id = match self.channels.get(topic) {
+            Some(id) => *id,
+            None => {
+                let text = schema.to_string();
+                let schema_id = self
+                    .writer()?
+                    .add_schema(schema_name, "jsonschema", text.as_bytes())
+                    .map_err(|e| self.fail(e))?;
+                let id = self
+                    .writer()?
+                    .add_channel(schema_id, topic, "json", &BTreeMap::new())
+                    .map_err(|e| self.fail(e))?;
+                self.channels.insert(topic.to_string(), id);
+                id
+            }
+        };
+        let mut message = message;
+        match &mut message {
+            Value::Object(o) => {
+                o.insert("timestamp".into(), stamp(ns));
+            }
+            _ => return Err(self.fail(format!("a message on {topic} must be a JSON object"))),
+        }
+        let data = serde_json::to_vec(&message).map_err(|e| self.fail(e))?;
+        let header = mcap::records::MessageHeader {
+            channel_id,
+            sequence: self.sequence,
+            log_time: ns,
+            publish_time: ns,
+        };
+        self.writer()?
+            .write_to_known_channel(&header, &data)
+            .map_err(|e| self.fail(e))?;
+        self.sequence = self.sequence.wrapping_add(1);
+        self.messages += 1;
+        Ok(())
+    }
+
     /// Writes one DLCC trial summary on `/dlcc/trials`, logged at `t` (s;
     /// e.g. 0, or the failure time).
     pub fn write_trial(&mut self, t: f64, trial: &TrialRecord) -> Result<()> {

@@ -22,7 +22,7 @@
 //! E(t) of eq (59) is checked at every control instant (every `gain_period`
 //! in the continuous loop).
 
-use nalgebra::{Const, SVector, Vector3};
+use nalgebra::{Const, SVector};
 use osmc::nominal::StateMatrix;
 use osmc::{Controller, Joints, Reference, State, StepOutput, ARMS, DOF, STATES};
 
@@ -234,17 +234,7 @@ struct Loop<'a> {
 
 impl Loop<'_> {
     fn reference(&mut self, t: f64) -> Result<Reference> {
-        let end = self.reference.path().duration();
-        self.reference
-            .at_with(t.min(end), &mut self.reference_data)
-            .map(|mut r| {
-                if t > end {
-                    r.qd = Joints::zeros();
-                    r.qdd = Joints::zeros();
-                    r.object_acceleration = Vector3::zeros();
-                }
-                r
-            })
+        crate::stepper::reference_at(self.reference, t, &mut self.reference_data)
     }
 
     /// Runs the controller at `(t, x)` (recomputing the gain if `update`).

@@ -12,6 +12,11 @@ Model (crate ``scout-dyn``)
 Scenario (crate ``dlcc``)
     :func:`simulate`, :func:`dlcc`, :func:`physical_limit`,
     :func:`default_config`, :func:`config_to_toml`, :func:`read_mcap`.
+Controllers (crate ``osmc``), stepped by an outside plant
+    :class:`Osmc`, :class:`Sdre` (``step(t, q, qd) -> tau``, ``last``:
+    :class:`StepResult`), :class:`Payload`, :class:`LoadDistribution`.
+    A second plant, MuJoCo: ``import cooparm.mujoco`` (optional dependency,
+    ``pip install "./py[mujoco]"``).
 Errors
     :class:`CooparmError` and its subclasses; input errors also derive from
     :class:`ValueError`, a missing recording from :class:`FileNotFoundError`.
@@ -65,7 +70,7 @@ from ._core import (
     psa_series,
     sylvester,
 )
-from ._core import Robot
+from ._core import LoadDistribution, Payload, Robot, StepResult
 
 __all__ = [
     "GRAVITY", "SCOUT_END_EFFECTORS", "SCOUT_URDF", "__version__",
@@ -75,7 +80,7 @@ __all__ = [
     "RecordingNotFoundError", "CooparmWarning", "NearImaginaryAxisWarning", "DTypeError",
     "care", "care_settings", "care_residual", "lyap", "sylvester", "expm", "finite_horizon_gain",
     "psa_series", "psa_general", "PsaSeries", "PsaGeneral",
-    "Robot", "simulate", "dlcc", "physical_limit", "default_config", "config_to_toml",
+    "Robot", "Osmc", "Sdre", "StepResult", "Payload", "LoadDistribution", "simulate", "dlcc", "physical_limit", "default_config", "config_to_toml",
     "read_mcap",
 ]
 
@@ -167,16 +172,56 @@ def _to_jsonable(value: Any, key: str = "") -> Any:
 
 
 def _config_args(config: ConfigLike) -> Dict[str, Any]:
-    """Keyword arguments of the ``_core`` calls for a config argument."""
+    """Keyword arguments of the ``_core`` calls for a config argument: a
+    dict, TOML text (a string with a newline or an ``=``), or a file path."""
     if config is None:
         return {}
     if isinstance(config, Mapping):
         return {"json": json.dumps(_to_jsonable(config), allow_nan=False)}
+    if isinstance(config, str) and ("\n" in config or "=" in config):
+        return {"toml": config}
     if isinstance(config, (str, os.PathLike)):
         return {"path": os.fspath(config)}
     raise ConfigError(
-        f"config must be None, a dict or a TOML file path, not {type(config).__name__}"
+        f"config must be None, a dict, TOML text or a TOML file path, not {type(config).__name__}"
     )
+
+
+class Osmc(_core.Osmc):
+    """Optimal sliding mode control (eqs 3, 13-31) of the configured
+    scenario, stepped by an outside plant.
+
+    ``Osmc(config=None, payload=None)``: ``config`` as for :func:`simulate`
+    (``None``, a dict with the CLI's TOML keys, TOML text or a file path);
+    ``payload``: the mass the controller assumes (kg, default
+    ``payload.mass``). The controller follows the configured path:
+
+    * ``step(t, q, qd, out=None) -> tau``: torques (6,) clipped to eq (52)
+      at time ``t`` (s) for the measured joints (6,); the Riccati gain is
+      recomputed (a control instant). ``out``: a float64 array (6,) to write
+      into instead of a new one. The Rust step allocates nothing and runs
+      with the GIL released.
+    * ``last``: :class:`StepResult` of the latest step (``None`` before).
+    * ``reset()``: forget warm starts and the gain history.
+    * ``reference(t)``: the desired motion at ``t``.
+    * ``robot``, ``urdf``, ``config_json``, ``payload``, ``duration``,
+      ``joint_names``, ``name``.
+
+    Raises :class:`ConfigError` for a bad configuration,
+    :class:`ShapeError` / :class:`NonFiniteError` / :class:`DTypeError` for
+    bad arrays, :class:`SimulationError` when the control law fails.
+    """
+
+    def __new__(cls, config: ConfigLike = None, payload: Optional[float] = None):
+        return super().__new__(cls, payload=payload, **_config_args(config))
+
+
+class Sdre(_core.Sdre):
+    """The SDRE baseline controller of the configured scenario; the same
+    construction and methods as :class:`Osmc`."""
+
+    def __new__(cls, config: ConfigLike = None, payload: Optional[float] = None):
+        return super().__new__(cls, payload=payload, **_config_args(config))
 
 
 def default_config() -> Dict[str, Any]:

@@ -18,6 +18,8 @@ SCOUT_URDF: str
 """The embedded Scout URDF (two 3-DOF arms, Tables I-III of the paper)."""
 SCOUT_END_EFFECTORS: List[str]
 GRAVITY: float
+PLANT_SIGN_SMOOTHING: float
+"""Speed (rad/s) of the ``tanh`` that replaces ``sgn`` in the simulated plant's friction."""
 __version__: str
 
 # --- exceptions (one tree; the ValueError ones are bad input) ---------------
@@ -167,6 +169,12 @@ class Robot:
         """SDC matrices ``A`` (2n, 2n), ``B`` (2n, n) of eqs (48)-(50)."""
     def clip_torques(self, tau: ArrayLike, qd: ArrayLike) -> Tuple[F64, int]:
         """Torques clipped to the envelope of eq (52), and the bit mask of clipped joints."""
+    @property
+    def friction_parameters(self) -> Tuple[F64, F64, F64, F64]:
+        """Eq (41) per joint: ``(viscous, dynamic, static, stribeck_velocity)``, each (n,)."""
+    @property
+    def motor_envelope(self) -> Tuple[F64, F64]:
+        """Eq (52) per joint: ``(stall_torque, no_load_speed)``, each (n,)."""
     def inverse_kinematics(self, ee: EndEffector, target: ArrayLike,
                            elbow: Literal["up", "down"] = "down",
                            seed: Optional[ArrayLike] = None) -> F64:
@@ -183,3 +191,105 @@ def dlcc(toml: Optional[str] = None, json: Optional[str] = None, path: Optional[
          record: bool = False) -> List[Dict[str, Any]]: ...
 def physical_limit(toml: Optional[str] = None, json: Optional[str] = None,
                    path: Optional[str] = None) -> Dict[str, Any]: ...
+
+# --- controllers stepped by an outside plant ----------------------------------
+class StepResult:
+    """One controller step's output (all arrays new copies)."""
+    @property
+    def t(self) -> float: ...
+    @property
+    def torque(self) -> F64:
+        """Applied torques (6,), clipped to eq (52), N m."""
+    @property
+    def torque_unclipped(self) -> F64:
+        """Commanded torques before clipping (6,)."""
+    @property
+    def torque_min(self) -> F64:
+        """Eq-52 lower limit at the measured speeds (6,)."""
+    @property
+    def torque_max(self) -> F64:
+        """Eq-52 upper limit at the measured speeds (6,)."""
+    @property
+    def clipped(self) -> NDArray[np.bool_]:
+        """Which joints were clipped (6,)."""
+    @property
+    def clipped_mask(self) -> int:
+        """Bit j set: joint j clipped."""
+    @property
+    def s(self) -> F64:
+        """Sliding variable ``s = B^T K x_tilde`` (6,), eq 3."""
+    @property
+    def load_share(self) -> F64:
+        """Each arm's share of the payload, percent (2,)."""
+    @property
+    def load_force(self) -> F64:
+        """Force the payload exerts on each end effector as the controller models it (2, 3), N."""
+    @property
+    def q_des(self) -> F64: ...
+    @property
+    def qd_des(self) -> F64: ...
+    @property
+    def ee_desired(self) -> F64:
+        """Desired end-effector positions (2, 3), m."""
+    @property
+    def gain_source(self) -> Literal["exact", "psa", "frozen"]: ...
+    @property
+    def horizon(self) -> Literal["finite", "steady"]:
+        """``"finite"`` while OSMC's finite horizon runs, else ``"steady"``."""
+
+class Osmc:
+    """OSMC of the configured scenario (``cooparm.Osmc`` takes ``config=``)."""
+    def __new__(cls, toml: Optional[str] = None, json: Optional[str] = None,
+                path: Optional[str] = None, payload: Optional[float] = None) -> Osmc: ...
+    def step(self, t: float, q: ArrayLike, qd: ArrayLike, out: Optional[F64] = None) -> F64:
+        """Torques (6,) at ``t`` for the measured ``q``, ``qd`` (6,); into ``out`` when given."""
+    def step_many(self, t: ArrayLike, q: ArrayLike, qd: ArrayLike) -> F64:
+        """Torques (N, 6) for the rows of ``t`` (N,), ``q``, ``qd`` (N, 6), in one call."""
+    @property
+    def last(self) -> Optional[StepResult]: ...
+    def reset(self) -> None: ...
+    def reference(self, t: float) -> Dict[str, F64]:
+        """``q``, ``qd``, ``qdd``, ``object_position``, ``object_acceleration``, ``ee_desired`` (2, 3)."""
+    @property
+    def payload(self) -> float: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def duration(self) -> float: ...
+    @property
+    def joint_names(self) -> List[str]: ...
+    @property
+    def robot(self) -> Robot: ...
+    @property
+    def urdf(self) -> str: ...
+    @property
+    def config_json(self) -> str: ...
+
+class Sdre(Osmc):
+    """The SDRE baseline; the same interface as :class:`Osmc`."""
+    def __new__(cls, toml: Optional[str] = None, json: Optional[str] = None,
+                path: Optional[str] = None, payload: Optional[float] = None) -> Sdre: ...
+
+class Payload:
+    """A rigid payload (eq 40): mass (kg), inertia about its centre (3, 3), world axes."""
+    def __init__(self, mass: float, inertia: Optional[ArrayLike] = None) -> None: ...
+    @property
+    def mass(self) -> float: ...
+    @property
+    def inertia(self) -> F64: ...
+    def wrench_on_arms(self, a: ArrayLike, w: Optional[ArrayLike] = None,
+                       w_dot: Optional[ArrayLike] = None,
+                       gravity: Optional[ArrayLike] = None) -> F64:
+        """Eq (40): ``[force; moment]`` (6,) the object exerts on the arms."""
+
+class LoadDistribution:
+    """The optimal split of eqs (43)-(46); one weight ``Qbar_i`` per chain (identity if None)."""
+    def __init__(self, robot: Robot, weights: Optional[Sequence[ArrayLike]] = None) -> None: ...
+    def distribute(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, wrench: ArrayLike,
+                   object_position: ArrayLike,
+                   balance: Literal["force", "force_and_moment"] = "force") -> Dict[str, F64]:
+        """``force`` (arms, 3) N on each end effector, ``percent`` (arms,), ``u`` (dof,)."""
+
+def write_recording(path: str, result: Dict[str, Any], urdf: str, config_toml: str,
+                    extra: Sequence[Tuple[str, str, str, Sequence[str]]],
+                    metadata: Dict[str, str]) -> str: ...

@@ -1,0 +1,163 @@
+//! A controller stepped by an outside plant: the controller of a
+//! [`Scenario`] with its joint reference, called with the measured state at
+//! the control instants (the Python controller objects and the MuJoCo plant
+//! run it this way). The reference after the path's end holds the last point
+//! at rest, as in [`crate::simulate`].
+//!
+//! The reference on the control grid (`k / simulation.control_rate` up to the
+//! path's end plus `simulation.extra_time`) is tabulated when the stepper is
+//! made, so a step at a grid time allocates nothing (the path's inverse
+//! kinematics does); a step at any other time evaluates the path there.
+
+use nalgebra::Vector3;
+use osmc::{Controller, Joints, Reference, State, StepOutput};
+use scout_dyn::Data;
+
+use crate::error::{ControlFailure, DlccError, Result};
+use crate::path::{JointReference, ReferenceTable};
+use crate::scenario::{ControllerKind, Scenario};
+
+/// The reference at `t`: the path's, and after its end its last point with
+/// zero speed and acceleration (the hold of `simulation.extra_time`).
+pub fn reference_at(reference: &JointReference, t: f64, data: &mut Data) -> Result<Reference> {
+    let end = reference.path().duration();
+    reference.at_with(t.min(end), data).map(|mut r| {
+        if t > end {
+            r.qd = Joints::zeros();
+            r.qdd = Joints::zeros();
+            r.object_acceleration = Vector3::zeros();
+        }
+        r
+    })
+}
+
+/// One controller, its reference and its workspace; [`Stepper::step`]
+/// allocates nothing.
+pub struct Stepper {
+    controller: Box<dyn Controller>,
+    reference: JointReference,
+    table: ReferenceTable,
+    data: Data,
+    out: StepOutput,
+    now: Reference,
+}
+
+impl Stepper {
+    /// The controller `kind` of `scenario`, assuming a payload of `mass` kg.
+    pub fn new(scenario: &Scenario, kind: ControllerKind, mass: f64) -> Result<Stepper> {
+        let controller = scenario.controller(kind, mass)?;
+        let reference = scenario.reference.clone();
+        let mut data = reference.robot().data();
+        let now = reference_at(&reference, 0.0, &mut data)?;
+        let sim = &scenario.config.simulation;
+        let table = reference.tabulate(
+            1.0 / sim.control_rate,
+            reference.path().duration() + sim.extra_time,
+        )?;
+        Ok(Stepper {
+            controller,
+            reference,
+            table,
+            data,
+            out: StepOutput::default(),
+            now,
+        })
+    }
+
+    /// The torques at time `t` (s) for the measured `state`, the Riccati
+    /// gain recomputed (a control instant of the sampled loop).
+    pub fn step(&mut self, t: f64, state: &State) -> Result<&StepOutput> {
+        if !t.is_finite() {
+            return Err(crate::error::invalid("t", "a finite time", t));
+        }
+        self.now = self.reference_of(t)?;
+        self.controller
+            .step(t, state, &self.now, &mut self.out)
+            .map_err(|error| {
+                DlccError::Control(Box::new(ControlFailure {
+                    controller: self.controller.name(),
+                    t,
+                    error,
+                }))
+            })?;
+        Ok(&self.out)
+    }
+
+    /// The reference at `t`: from the table at a grid time inside it, else
+    /// evaluated.
+    fn reference_of(&mut self, t: f64) -> Result<Reference> {
+        let k = t / self.table.step();
+        let on_grid = k >= 0.0 && (k - k.round()).abs() <= 1e-9 * k.max(1.0);
+        if on_grid && (k.round() as usize) < self.table.len() {
+            Ok(*self.table.get_clamped(k.round() as usize))
+        } else {
+            reference_at(&self.reference, t, &mut self.data)
+        }
+    }
+
+    /// The output of the latest step.
+    pub fn output(&self) -> &StepOutput {
+        &self.out
+    }
+
+    /// The reference of the latest step.
+    pub fn reference_now(&self) -> &Reference {
+        &self.now
+    }
+
+    /// The joint reference.
+    pub fn reference(&self) -> &JointReference {
+        &self.reference
+    }
+
+    /// The controller's name ("osmc", "sdre").
+    pub fn name(&self) -> &'static str {
+        self.controller.name()
+    }
+
+    /// Forgets the warm starts and the gain history.
+    pub fn reset(&mut self) {
+        self.controller.reset();
+        self.out = StepOutput::default();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Config;
+
+    #[test]
+    fn holds_the_last_point_at_rest_after_the_end() {
+        let s = Scenario::new(&Config::default()).expect("scenario");
+        let mut data = s.reference.robot().data();
+        let end = s.reference.path().duration();
+        let last = s.reference.at(end).expect("end");
+        let after = reference_at(&s.reference, end + 1.0, &mut data).expect("after");
+        assert_eq!(after.q, last.q);
+        assert_eq!(after.qd, Joints::zeros());
+        assert_eq!(after.qdd, Joints::zeros());
+    }
+
+    #[test]
+    fn the_table_gives_the_evaluated_reference_on_the_grid() {
+        let s = Scenario::new(&Config::default()).expect("scenario");
+        let mut st = Stepper::new(&s, ControllerKind::Sdre, 0.1).expect("stepper");
+        let mut data = s.reference.robot().data();
+        for t in [0.0, 0.001, 1.234, 5.999, 6.0, 0.0005, 6.5] {
+            let x = State::default();
+            st.step(t, &x).expect("step");
+            let r = reference_at(&s.reference, t, &mut data).expect("reference");
+            assert_eq!(*st.reference_now(), r, "t = {t}");
+        }
+    }
+
+    #[test]
+    fn a_non_finite_time_is_an_error_naming_it() {
+        let s = Scenario::new(&Config::default()).expect("scenario");
+        let mut st = Stepper::new(&s, ControllerKind::Osmc, 0.1).expect("stepper");
+        let x = State::default();
+        let msg = st.step(f64::NAN, &x).expect_err("nan").to_string();
+        assert!(msg.contains('t'), "{msg}");
+    }
+}

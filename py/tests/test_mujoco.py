@@ -1,0 +1,209 @@
+"""The second plant: cooparm's controllers in MuJoCo (``cooparm.mujoco``).
+
+MuJoCo is a test dependency (py/pyproject.toml, extra ``test``), so these
+tests run wherever the suite runs. What they compare against: cooparm's own
+model and plant (an independent rigid-body implementation, here the thing
+under test is MuJoCo's agreement with it), and physical laws (mass-matrix
+scaling under a uniform mass deviation, static equilibrium of the payload).
+"""
+
+import importlib.util
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import cooparm
+import cooparm.mujoco as cm
+
+ROOT = Path(__file__).resolve().parents[2]
+NOMINAL = {"uncertainty": {"mass": 0.0, "inertia": 0.0, "friction": 0.0, "payload": 0.0}}
+
+
+def scout_states(rng, n):
+    robot = cooparm.Robot.scout()
+    lo, hi = robot.joint_limits
+    for _ in range(n):
+        yield rng.uniform(np.maximum(lo, -2.0), np.minimum(hi, 2.0)), rng.uniform(-2.0, 2.0, 6)
+
+
+def test_open_loop_model_equals_cooparm(rng):
+    """Mass matrix, bias forces C qd + G and end-effector positions of
+    MuJoCo's import of the Scout URDF against cooparm's model."""
+    ctrl = cooparm.Osmc(NOMINAL, payload=0.0)
+    plant = cm.Plant(ctrl, 0.0, attachment="none")
+    robot = cooparm.Robot.scout()
+    for q, qd in scout_states(rng, 20):
+        plant.set_joints(q, qd)
+        np.testing.assert_allclose(plant.mass_matrix(), robot.mass_matrix(q), rtol=0, atol=1e-12)
+        np.testing.assert_allclose(plant.bias(), robot.rnea(q, qd, np.zeros(6)), rtol=0, atol=1e-12)
+        for e, ee in enumerate(robot.end_effectors):
+            p, _ = robot.forward_kinematics(q, ee)
+            np.testing.assert_allclose(plant.ee_positions()[e], p, rtol=0, atol=1e-12)
+
+
+def test_plant_deviations_scale_the_dynamics(rng):
+    """+10 % on every link's mass and rotational inertia (centres of mass
+    fixed) scales M and C qd + G by exactly 1.1, since both are linear in
+    the inertial parameters; friction coefficients scale by 1.2."""
+    ctrl = cooparm.Osmc(None, payload=0.0)
+    cfg = cooparm.default_config()["uncertainty"]
+    assert cfg["mass"] == cfg["inertia"] == 0.1 and cfg["friction"] == 0.2
+    plant = cm.Plant(ctrl, 0.0, attachment="none")
+    robot = cooparm.Robot.scout()
+    for q, qd in scout_states(rng, 5):
+        plant.set_joints(q, qd)
+        np.testing.assert_allclose(plant.mass_matrix(), 1.1 * robot.mass_matrix(q), rtol=1e-12,
+                                   atol=1e-15)
+        np.testing.assert_allclose(plant.bias(), 1.1 * robot.rnea(q, qd, np.zeros(6)),
+                                   rtol=1e-12, atol=1e-14)
+    bv, bd, _, _ = robot.friction_parameters
+    np.testing.assert_allclose(plant.model.dof_damping[plant.dadr], 1.2 * bv, rtol=1e-15)
+    np.testing.assert_allclose(plant.model.dof_frictionloss[plant.dadr], 1.2 * bd, rtol=1e-15)
+    # Nothing limits the joints or the actuator force but eq (52).
+    assert not plant.model.jnt_limited.any()
+    assert not plant.model.jnt_actfrclimited.any()
+
+
+def test_actuators_are_clipped_to_the_motor_envelope(rng):
+    ctrl = cooparm.Osmc(None, payload=0.0)
+    plant = cm.Plant(ctrl, 0.0, attachment="none")
+    robot = cooparm.Robot.scout()
+    for q, qd in scout_states(rng, 10):
+        plant.set_joints(q, qd)
+        tau = rng.uniform(-3.0, 3.0, 6)
+        plant.apply(tau)
+        clipped, _ = robot.clip_torques(tau, qd)
+        np.testing.assert_allclose(plant.data.ctrl[plant.actuator_ids], clipped, rtol=0,
+                                   atol=1e-15)
+
+
+def test_payload_body_has_the_configured_mass_and_inertia():
+    inertia = [[2e-3, 0, 0], [0, 3e-3, 0], [0, 0, 4e-3]]
+    cfg = {"payload": {"inertia": inertia}, "uncertainty": {"payload": 0.1}}
+    ctrl = cooparm.Osmc(cfg, payload=0.5)
+    plant = cm.Plant(ctrl, 0.5, attachment="rigid")
+    b = plant.model.body("payload")
+    assert b.mass[0] == pytest.approx(0.55, rel=1e-15)
+    np.testing.assert_allclose(np.sort(b.inertia), [2e-3, 3e-3, 4e-3], rtol=1e-12)
+    assert "<freejoint" in plant.mjcf or 'type="free"' in plant.mjcf
+
+
+def test_bad_arguments_are_value_errors():
+    ctrl = cooparm.Osmc(None, payload=0.1)
+    with pytest.raises(cooparm.InvalidInputError, match="attachment"):
+        cm.Plant(ctrl, 0.1, attachment="glue")
+    with pytest.raises(cooparm.InvalidInputError, match="friction"):
+        cm.Plant(ctrl, 0.1, friction="magic")
+    with pytest.raises(cooparm.InvalidInputError, match="rope_length"):
+        cm.Plant(ctrl, 0.1, attachment="ropes", rope_length=0.1)
+    with pytest.raises(cooparm.InvalidInputError, match="payload"):
+        cm.Plant(ctrl, -1.0)
+    with pytest.raises(ValueError, match="controller"):
+        cm.simulate(controller="pid")
+    with pytest.raises(cooparm.InvalidInputError, match="control_rate"):
+        cm.simulate({"simulation": {"control_rate": 300.0}}, payload=0.0, attachment="none")
+
+
+def hold_at_start(plant, ctrl, seconds):
+    """The controller holding the path's start (its reference at t = 0: at
+    rest) for ``seconds``, at the control rate."""
+    rate = plant.config["simulation"]["control_rate"]
+    sub = int(round(1.0 / (rate * plant.model.opt.timestep)))
+    r0 = ctrl.reference(0.0)
+    plant.reset(r0["q"], r0["qd"])
+    for _ in range(int(seconds * rate)):
+        tau = ctrl.step(0.0, plant.q, plant.qd)
+        plant.hold(tau, sub)
+    import mujoco
+    mujoco.mj_forward(plant.model, plant.data)
+
+
+@pytest.mark.parametrize("attachment", ["rigid", "ropes"])
+def test_at_rest_the_grippers_carry_the_payload_weight(attachment):
+    """Static equilibrium: the forces the payload puts on the grippers add
+    up to its weight (ropes: the two tensions' vertical parts), within 1 %."""
+    m = 0.5
+    ctrl = cooparm.Osmc(None, payload=m)
+    plant = cm.Plant(ctrl, m, attachment=attachment)
+    hold_at_start(plant, ctrl, 1.0)
+    weight = plant.payload_mass * cooparm.GRAVITY
+    f = plant.grip_forces()
+    total = f.sum(axis=0)
+    assert abs(-total[2] - weight) <= 0.01 * weight, (total, weight)
+    assert np.all(np.abs(total[:2]) <= 0.01 * weight), total
+    # Both grippers carry a share: the grasp is closed on both sides.
+    assert np.all(-f[:, 2] > 0.3 * weight), f
+    if attachment == "ropes":
+        tension = plant.rope_tensions()
+        drop = plant.ee_positions()[:, 2] - plant.payload_pose()[2]
+        vertical = tension * drop / cm.DEFAULT_ROPE_LENGTH
+        assert abs(vertical.sum() - weight) <= 0.01 * weight, (tension, weight)
+        # The payload hangs at rest.
+        assert np.linalg.norm(plant.data.qvel) < 1e-3
+
+
+def run_both(config, payload, attachment):
+    ours = cooparm.simulate(config, controller="osmc", payload=payload, timing="sampled")
+    theirs = cm.simulate(config, controller="osmc", payload=payload, attachment=attachment)
+    return ours, theirs
+
+
+def test_closed_loop_without_payload_tracks_like_cooparms_plant():
+    """OSMC at 1 kHz on the Z path: the largest end-effector error in MuJoCo
+    within 10 % (or 0.1 mm) of cooparm's sampled plant."""
+    ours, theirs = run_both(None, 0.0, "none")
+    assert theirs["failure"] is None
+    assert len(theirs["t"]) == len(ours["t"])
+    a, b = max(ours["max_error"]), max(theirs["max_error"])
+    assert abs(a - b) <= max(0.1 * a, 1e-4), (a, b)
+    assert theirs["cost"]["wall_s"] < 60.0
+
+
+def test_rigid_half_kilo_error_traces_agree():
+    """0.5 kg held rigidly: E(t) of both plants at every control instant
+    agree within 20 % of cooparm's largest E."""
+    ours, theirs = run_both(None, 0.5, "rigid")
+    e_ours, e_theirs = ours["ee_error_norm"], theirs["ee_error_norm"]
+    assert e_ours.shape == e_theirs.shape
+    scale = e_ours.max()
+    assert np.abs(e_ours - e_theirs).max() <= 0.2 * scale, (np.abs(e_ours - e_theirs).max(), scale)
+    # MuJoCo's constraint forces carry the weight along the path.
+    weight = 0.5 * cooparm.GRAVITY
+    mean_z = -theirs["grip_force"][:, :, 2].sum(axis=1).mean()
+    assert abs(mean_z - weight) < 0.1 * weight
+
+
+def test_recording_has_cooparms_channels_and_the_plants(tmp_path):
+    spec = importlib.util.spec_from_file_location("check_mcap", ROOT / "scripts" / "check_mcap.py")
+    checker = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(checker)
+    out = tmp_path / "mujoco.mcap"
+    cfg = {"path": {"z": {"duration": 0.5}}}
+    run = cm.simulate(cfg, payload=0.3, attachment="rigid", out=str(out))
+    topics = ["/joint_states", "/joints", "/end_effector", "/torque", "/sliding_surface",
+              "/load_share", "/payload", "/grip_force"]
+    assert checker.check(out, topics, ROOT / "docs" / "foxglove-layout.json") == []
+    rec = cooparm.read_mcap(out)
+    np.testing.assert_allclose(rec["/joints"]["q"], run["q"], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(rec["/grip_force"]["right.force"], run["grip_force"][:, 0],
+                               rtol=0, atol=1e-9)
+    np.testing.assert_allclose(rec["/payload"]["position"], run["payload_position"], rtol=0,
+                               atol=1e-12)
+
+
+def test_dlcc_coarse_bracket_matches_cooparm():
+    """The DLCC search in MuJoCo on a coarse grid (CI budget): the same
+    answer as cooparm's sampled search on that grid, within 5 % or one
+    refinement step; the SDRE with Table IV's weights fails at once in both
+    (unstable at 1 kHz)."""
+    cfg = {"dlcc": {"step": 0.5, "refinement": 0.1, "max_payload": 1.5},
+           "simulation": {"control": "sampled"}}
+    ours = {r["controller"]: r for r in cooparm.dlcc(cfg)}
+    theirs = {r["controller"]: r for r in cm.dlcc(cfg, attachment="rigid")}
+    a, b = ours["osmc"]["dlcc"], theirs["osmc"]["dlcc"]
+    assert a is not None and b is not None
+    assert abs(a - b) <= max(0.05 * a, 0.1 + 1e-9), (a, b)
+    assert ours["sdre"]["dlcc"] is None and theirs["sdre"]["dlcc"] is None
+    assert theirs["sdre"]["trials"][0]["binding"] in ("torque", "error_tolerance", "numerical")
