@@ -7,7 +7,7 @@
 use ::dlcc::scenario::{ControllerKind, Scenario};
 use ::dlcc::stepper::Stepper;
 use numpy::ndarray::{Array1, Array2};
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
 use osmc::{Horizon, Joints, State, StepOutput, ARMS, DOF};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -90,6 +90,22 @@ impl Core {
         let t = scalar("t", t)?;
         let q: [f64; DOF] = fixed("q", &q)?;
         let qd: [f64; DOF] = fixed("qd", &qd)?;
+        if let Some(a) = &out {
+            let ok = a
+                .try_readwrite()
+                .map(|w| w.as_slice().map(|s| s.len() == DOF).unwrap_or(false))
+                .unwrap_or(false);
+            if !ok {
+                return Err(err(
+                    Kind::Shape,
+                    format!(
+                        "out must be a C-contiguous, writeable float64 array of length {DOF}, \
+                         got shape {:?}",
+                        a.shape()
+                    ),
+                ));
+            }
+        }
         let state = State {
             q: Joints::from(q),
             qd: Joints::from(qd),
@@ -105,20 +121,12 @@ impl Core {
             None => Ok(vec1(py, torque.as_slice())),
             Some(a) => {
                 {
-                    let mut w = a.readwrite();
-                    let s = w.as_slice_mut().map_err(|_| {
-                        err(
-                            Kind::Shape,
-                            "out must be a C-contiguous float64 array of length 6",
-                        )
-                    })?;
-                    if s.len() != DOF {
-                        return Err(err(
-                            Kind::Shape,
-                            format!("out must have length {DOF}, got {}", s.len()),
-                        ));
+                    // Checked above: writeable, contiguous, of length DOF.
+                    if let Ok(mut w) = a.try_readwrite() {
+                        if let Ok(s) = w.as_slice_mut() {
+                            s.copy_from_slice(torque.as_slice());
+                        }
                     }
-                    s.copy_from_slice(torque.as_slice());
                 }
                 Ok(a)
             }

@@ -93,7 +93,7 @@ def test_horizon_ends_at_the_final_time():
 
 def test_bad_input_raises_the_cooparm_errors():
     ctrl = cooparm.Osmc(None, payload=0.1)
-    q = np.zeros(6)
+    q = ctrl.reference(0.0)["q"]
     with pytest.raises(cooparm.ShapeError, match="q must be a 1-D array of length 6"):
         ctrl.step(0.0, np.zeros(5), q)
     with pytest.raises(cooparm.NonFiniteError):
@@ -104,8 +104,15 @@ def test_bad_input_raises_the_cooparm_errors():
         ctrl.step(0.0, q + 0j, q)
     with pytest.raises(TypeError):
         ctrl.step(0.0, q + 0j, q)
-    with pytest.raises(cooparm.ShapeError, match="out must have length 6"):
+    with pytest.raises(cooparm.ShapeError, match="out must be a C-contiguous, writeable float64 array of length 6"):
         ctrl.step(0.0, q, q, out=np.zeros(3))
+    with pytest.raises(cooparm.ShapeError, match="C-contiguous"):
+        ctrl.step(0.0, q, q, out=np.zeros(12)[::2])
+    frozen = np.zeros(6)
+    frozen.flags.writeable = False
+    with pytest.raises(cooparm.ShapeError, match="writeable"):
+        ctrl.step(0.0, q, q, out=frozen)
+    assert ctrl.last is None  # nothing was stepped
     with pytest.raises(cooparm.ShapeError):
         ctrl.step_many([0.0, 0.1], np.zeros((3, 6)), np.zeros((3, 6)))
     with pytest.raises(cooparm.ConfigError, match="gian"):
@@ -120,7 +127,7 @@ def test_bad_input_raises_the_cooparm_errors():
     with pytest.raises(cooparm.ShapeError):
         cooparm.Payload(1.0, np.eye(2))
     with pytest.raises(cooparm.InvalidInputError, match="balance"):
-        cooparm.LoadDistribution(ctrl.robot).distribute(q, q, q, np.zeros(6), np.zeros(3),
-                                                        balance="torque")
+        cooparm.LoadDistribution(ctrl.robot).distribute(q, 0 * q, 0 * q, np.zeros(6),
+                                                        np.zeros(3), balance="torque")
     with pytest.raises(cooparm.ModelError):
         cooparm.LoadDistribution(ctrl.robot, [np.eye(3), -np.eye(3)])

@@ -162,13 +162,25 @@ def test_closed_loop_without_payload_tracks_like_cooparms_plant():
 
 
 def test_rigid_half_kilo_error_traces_agree():
-    """0.5 kg held rigidly: E(t) of both plants at every control instant
-    agree within 20 % of cooparm's largest E."""
+    """0.5 kg held rigidly. The largest E(t) of both plants within 20 %, and
+    the vertical error traces (the direction of the payload's weight, loaded
+    alike in both) within 20 % of cooparm's largest. The horizontal ones
+    differ by construction: MuJoCo's payload closes the kinematic chain and
+    holds the grippers its width apart, where cooparm's plant imposes the
+    load-distribution forces on two free arms (docs/reproduction.md)."""
     ours, theirs = run_both(None, 0.5, "rigid")
-    e_ours, e_theirs = ours["ee_error_norm"], theirs["ee_error_norm"]
-    assert e_ours.shape == e_theirs.shape
-    scale = e_ours.max()
-    assert np.abs(e_ours - e_theirs).max() <= 0.2 * scale, (np.abs(e_ours - e_theirs).max(), scale)
+    assert ours["ee_error_norm"].shape == theirs["ee_error_norm"].shape
+    a, b = max(ours["max_error"]), max(theirs["max_error"])
+    assert abs(a - b) <= 0.2 * a, (a, b)
+    z_ours, z_theirs = ours["ee_error"][:, :, 2], theirs["ee_error"][:, :, 2]
+    scale = np.abs(z_ours).max()
+    assert np.abs(z_ours - z_theirs).max() <= 0.2 * scale, (np.abs(z_ours - z_theirs).max(), scale)
+    # The closed chain: the grippers stay the payload's width apart in
+    # MuJoCo (to the constraint's compliance), not in cooparm's plant.
+    width = np.linalg.norm(np.subtract(*cooparm.default_config()["path"]["grip_offsets"]))
+    gap = lambda run: np.linalg.norm(run["ee_position"][:, 1] - run["ee_position"][:, 0], axis=1)  # noqa: E731
+    assert np.abs(gap(theirs) - width).max() < 1e-5
+    assert np.abs(gap(ours) - width).max() > 1e-4
     # MuJoCo's constraint forces carry the weight along the path.
     weight = 0.5 * cooparm.GRAVITY
     mean_z = -theirs["grip_force"][:, :, 2].sum(axis=1).mean()

@@ -5,9 +5,10 @@
 //! at rest, as in [`crate::simulate`].
 //!
 //! The reference on the control grid (`k / simulation.control_rate` up to the
-//! path's end plus `simulation.extra_time`) is tabulated when the stepper is
-//! made, so a step at a grid time allocates nothing (the path's inverse
-//! kinematics does); a step at any other time evaluates the path there.
+//! path's end) and the hold after it are computed when the stepper is made,
+//! so a step at a grid time or after the end allocates nothing (the path's
+//! inverse kinematics does); a step at any other time evaluates the path
+//! there.
 
 use nalgebra::Vector3;
 use osmc::{Controller, Joints, Reference, State, StepOutput};
@@ -37,6 +38,9 @@ pub struct Stepper {
     controller: Box<dyn Controller>,
     reference: JointReference,
     table: ReferenceTable,
+    /// The reference after the path's end.
+    hold: Reference,
+    end: f64,
     data: Data,
     out: StepOutput,
     now: Reference,
@@ -49,15 +53,15 @@ impl Stepper {
         let reference = scenario.reference.clone();
         let mut data = reference.robot().data();
         let now = reference_at(&reference, 0.0, &mut data)?;
-        let sim = &scenario.config.simulation;
-        let table = reference.tabulate(
-            1.0 / sim.control_rate,
-            reference.path().duration() + sim.extra_time,
-        )?;
+        let end = reference.path().duration();
+        let table = reference.tabulate(1.0 / scenario.config.simulation.control_rate, end)?;
+        let hold = reference_at(&reference, f64::INFINITY, &mut data)?;
         Ok(Stepper {
             controller,
             reference,
             table,
+            hold,
+            end,
             data,
             out: StepOutput::default(),
             now,
@@ -86,6 +90,9 @@ impl Stepper {
     /// The reference at `t`: from the table at a grid time inside it, else
     /// evaluated.
     fn reference_of(&mut self, t: f64) -> Result<Reference> {
+        if t > self.end {
+            return Ok(self.hold);
+        }
         let k = t / self.table.step();
         let on_grid = k >= 0.0 && (k - k.round()).abs() <= 1e-9 * k.max(1.0);
         if on_grid && (k.round() as usize) < self.table.len() {
@@ -144,10 +151,13 @@ mod tests {
         let s = Scenario::new(&Config::default()).expect("scenario");
         let mut st = Stepper::new(&s, ControllerKind::Sdre, 0.1).expect("stepper");
         let mut data = s.reference.robot().data();
-        for t in [0.0, 0.001, 1.234, 5.999, 6.0, 0.0005, 6.5] {
-            let x = State::default();
-            st.step(t, &x).expect("step");
+        // Grid times as a loop makes them (k periods), then times off it.
+        let period = 1.0 / s.config.simulation.control_rate;
+        let grid = [0u32, 1, 1234, 5999, 6000].map(|k| f64::from(k) * period);
+        for t in grid.into_iter().chain([0.0005, 6.5, 1e9]) {
             let r = reference_at(&s.reference, t, &mut data).expect("reference");
+            let x = State { q: r.q, qd: r.qd };
+            st.step(t, &x).expect("step");
             assert_eq!(*st.reference_now(), r, "t = {t}");
         }
     }
