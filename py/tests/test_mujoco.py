@@ -103,7 +103,7 @@ def test_bad_arguments_are_value_errors():
     with pytest.raises(ValueError, match="controller"):
         cm.simulate(controller="pid")
     with pytest.raises(cooparm.InvalidInputError, match="control_rate"):
-        cm.simulate({"simulation": {"control_rate": 300.0}}, payload=0.0, attachment="none")
+        cm.simulate(None, payload=0.0, attachment="none", timestep=3e-4)
 
 
 def hold_at_start(plant, ctrl, seconds):
@@ -120,13 +120,12 @@ def hold_at_start(plant, ctrl, seconds):
     mujoco.mj_forward(plant.model, plant.data)
 
 
-@pytest.mark.parametrize("attachment", ["rigid", "ropes"])
-def test_at_rest_the_grippers_carry_the_payload_weight(attachment):
-    """Static equilibrium: the forces the payload puts on the grippers add
-    up to its weight (ropes: the two tensions' vertical parts), within 1 %."""
+def test_rigid_at_rest_the_grippers_carry_the_payload_weight():
+    """Static equilibrium with the controller holding the start: the forces
+    the payload puts on the grippers add up to its weight, within 1 %."""
     m = 0.5
     ctrl = cooparm.Osmc(None, payload=m)
-    plant = cm.Plant(ctrl, m, attachment=attachment)
+    plant = cm.Plant(ctrl, m, attachment="rigid")
     hold_at_start(plant, ctrl, 1.0)
     weight = plant.payload_mass * cooparm.GRAVITY
     f = plant.grip_forces()
@@ -135,13 +134,33 @@ def test_at_rest_the_grippers_carry_the_payload_weight(attachment):
     assert np.all(np.abs(total[:2]) <= 0.01 * weight), total
     # Both grippers carry a share: the grasp is closed on both sides.
     assert np.all(-f[:, 2] > 0.3 * weight), f
-    if attachment == "ropes":
-        tension = plant.rope_tensions()
-        drop = plant.ee_positions()[:, 2] - plant.payload_pose()[2]
-        vertical = tension * drop / cm.DEFAULT_ROPE_LENGTH
-        assert abs(vertical.sum() - weight) <= 0.01 * weight, (tension, weight)
-        # The payload hangs at rest.
-        assert np.linalg.norm(plant.data.qvel) < 1e-3
+
+
+def test_ropes_at_rest_carry_the_payload_weight():
+    """The basket hanging from grippers held still (the arms' joints given
+    an armature of 1e3 kg m^2, so no torque moves them): the two rope
+    tensions' vertical parts add up to the weight within 1 %, their
+    horizontal parts cancel, and the payload hangs at rest."""
+    import mujoco
+
+    m = 0.5
+    ctrl = cooparm.Osmc(None, payload=m)
+    plant = cm.Plant(ctrl, m, attachment="ropes")
+    plant.model.dof_armature[plant.dadr] = 1e3
+    r0 = ctrl.reference(0.0)
+    plant.reset(r0["q"], r0["qd"])
+    plant.hold(np.zeros(6), 2000)
+    mujoco.mj_forward(plant.model, plant.data)
+    weight = plant.payload_mass * cooparm.GRAVITY
+    tension = plant.rope_tensions()
+    ee = plant.ee_positions()
+    centre = plant.payload_pose()[:3]
+    vertical = tension * (ee[:, 2] - centre[2]) / np.linalg.norm(ee - centre, axis=1)
+    assert abs(vertical.sum() - weight) <= 0.01 * weight, (tension, weight)
+    total = plant.grip_forces().sum(axis=0)
+    assert np.all(np.abs(total[:2]) <= 0.01 * weight), total
+    assert np.all(tension > 0.3 * weight)
+    assert np.linalg.norm(plant.data.qvel) < 1e-3
 
 
 def run_both(config, payload, attachment):
