@@ -104,7 +104,7 @@ def test_bad_input_raises_the_cooparm_errors():
         ctrl.step(0.0, q + 0j, q)
     with pytest.raises(TypeError):
         ctrl.step(0.0, q + 0j, q)
-    with pytest.raises(cooparm.ShapeError, match="out must be a C-contiguous, writeable float64 array of length 6"):
+    with pytest.raises(cooparm.ShapeError, match="out must be a C-contiguous, writeable float64"):
         ctrl.step(0.0, q, q, out=np.zeros(3))
     with pytest.raises(cooparm.ShapeError, match="C-contiguous"):
         ctrl.step(0.0, q, q, out=np.zeros(12)[::2])

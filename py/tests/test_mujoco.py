@@ -197,7 +197,10 @@ def test_rigid_half_kilo_error_traces_agree():
     # The closed chain: the grippers stay the payload's width apart in
     # MuJoCo (to the constraint's compliance), not in cooparm's plant.
     width = np.linalg.norm(np.subtract(*cooparm.default_config()["path"]["grip_offsets"]))
-    gap = lambda run: np.linalg.norm(run["ee_position"][:, 1] - run["ee_position"][:, 0], axis=1)  # noqa: E731
+
+    def gap(run):
+        return np.linalg.norm(run["ee_position"][:, 1] - run["ee_position"][:, 0], axis=1)
+
     assert np.abs(gap(theirs) - width).max() < 1e-5
     assert np.abs(gap(ours) - width).max() > 1e-4
     # MuJoCo's constraint forces carry the weight along the path.

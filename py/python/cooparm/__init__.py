@@ -80,7 +80,8 @@ __all__ = [
     "RecordingNotFoundError", "CooparmWarning", "NearImaginaryAxisWarning", "DTypeError",
     "care", "care_settings", "care_residual", "lyap", "sylvester", "expm", "finite_horizon_gain",
     "psa_series", "psa_general", "PsaSeries", "PsaGeneral",
-    "Robot", "Osmc", "Sdre", "StepResult", "Payload", "LoadDistribution", "simulate", "dlcc", "physical_limit", "default_config", "config_to_toml",
+    "Robot", "Osmc", "Sdre", "StepResult", "Payload", "LoadDistribution",
+    "simulate", "dlcc", "physical_limit", "default_config", "config_to_toml",
     "read_mcap",
 ]
 

@@ -36,8 +36,10 @@ robot's URDF and the configuration:
   at the joint speed of each MuJoCo step (the URDF's fixed ``effort`` range,
   which MuJoCo would apply as ``actuatorfrcrange``, and its joint limits are
   removed: cooparm's plant has neither);
-* contacts disabled (cooparm's plant has none), RK4 at
-  ``simulation.plant_step`` unless told otherwise.
+* contacts disabled (cooparm's plant has none); MuJoCo's ``implicitfast``
+  integrator (``integrator=``: also ``"rk4"``, cooparm's own plant
+  integrator, about 3 times slower) at ``simulation.plant_step`` unless
+  told otherwise (``timestep=``).
 
 The controller (:class:`cooparm.Osmc` or :class:`cooparm.Sdre`) runs at
 ``simulation.control_rate`` with a zero-order hold; the trial predicate of
@@ -66,7 +68,7 @@ except ImportError as e:  # pragma: no cover - exercised without the extra
 from . import ConfigLike, InvalidInputError, Osmc, Sdre, SimulationError, _config_args, _core
 
 __all__ = [
-    "ATTACHMENTS", "FRICTION_MODELS", "POINT_LOAD_RADIUS", "DEFAULT_ROPE_LENGTH",
+    "ATTACHMENTS", "FRICTION_MODELS", "INTEGRATORS", "POINT_LOAD_RADIUS", "DEFAULT_ROPE_LENGTH",
     "Plant", "simulate", "dlcc",
 ]
 
@@ -80,6 +82,12 @@ POINT_LOAD_RADIUS = 0.01
 DEFAULT_ROPE_LENGTH = 0.2
 
 _ARM_NAMES = ("right", "left")
+#: MuJoCo's integrators by name.
+INTEGRATORS = ("implicitfast", "rk4", "euler", "implicit")
+# Constraint types as ints (comparing an array with MuJoCo's enum objects
+# falls back to slow element-wise Python comparisons).
+_EQUALITY = int(_mj.mjtConstraint.mjCNSTR_EQUALITY)
+_TENDON_LIMIT = int(_mj.mjtConstraint.mjCNSTR_LIMIT_TENDON)
 
 
 def _controller(kind: str, config: ConfigLike, payload: Optional[float]):
@@ -120,8 +128,10 @@ class Plant:
 
     def __init__(self, controller, payload: float, attachment: str = "rigid",
                  rope_length: float = DEFAULT_ROPE_LENGTH, friction: str = "native",
-                 timestep: Optional[float] = None, deviations: bool = True):
+                 timestep: Optional[float] = None, deviations: bool = True,
+                 integrator: str = "implicitfast"):
         self.attachment = _choice("attachment", attachment, ATTACHMENTS)
+        _choice("integrator", integrator, INTEGRATORS)
         self.friction = _choice("friction", friction, FRICTION_MODELS)
         if not (math.isfinite(payload) and payload >= 0.0):
             raise InvalidInputError(f"payload must be a mass in kg >= 0 (got {payload})")
@@ -137,7 +147,7 @@ class Plant:
         spec = _spec_from_urdf(controller.urdf)
         spec.modelname = "cooparm_mujoco_plant"
         spec.option.timestep = h
-        spec.option.integrator = _mj.mjtIntegrator.mjINT_RK4
+        spec.option.integrator = getattr(_mj.mjtIntegrator, "mjINT_" + integrator.upper())
         spec.option.gravity = np.asarray(robot.gravity_vector, dtype=float)
         spec.option.disableflags |= int(_mj.mjtDisableBit.mjDSBL_CONTACT)
         # Plant deviations of the links (cooparm's PerturbedPlant).
@@ -246,6 +256,7 @@ class Plant:
         # Scout: a view costs less per step than an index array).
         self._dofs = _index(self.dadr)
         self._actuators = _index(self.actuator_ids)
+        self._neg_stall = -self._stall
         self._lo = np.empty(len(names))
         self._hi = np.empty(len(names))
 
@@ -309,15 +320,14 @@ class Plant:
         types, ids, force = d.efc_type[:nefc], d.efc_id[:nefc], d.efc_force[:nefc]
         if self.attachment == "rigid":
             for e, eq in enumerate(self._constraint_ids):
-                rows = np.flatnonzero((types == _mj.mjtConstraint.mjCNSTR_EQUALITY) & (ids == eq))
+                rows = np.flatnonzero((types == _EQUALITY) & (ids == eq))
                 # connect(payload, gripper): the row force acts on the payload
                 # (body 1) and its opposite on the gripper (body 2).
                 out[e] = -force[rows[:3]]
         else:
             centre = self.data.xpos[self._payload_id]
             for e, ten in enumerate(self._constraint_ids):
-                rows = np.flatnonzero((types == _mj.mjtConstraint.mjCNSTR_LIMIT_TENDON)
-                                      & (ids == ten))
+                rows = np.flatnonzero((types == _TENDON_LIMIT) & (ids == ten))
                 tension = float(force[rows].sum()) if rows.size else 0.0
                 arm = centre - self.data.xpos[self.ee_ids[e]]
                 out[e] = tension * arm / np.linalg.norm(arm)
@@ -339,10 +349,9 @@ class Plant:
         speeds, and the eq-41 joint force of ``friction="eq41"``."""
         d = self.data
         qd = d.qvel[self._dofs]
-        np.multiply(self._slope, qd, out=self._lo)
-        np.subtract(self._stall, self._lo, out=self._hi)
-        np.add(self._stall, self._lo, out=self._lo)
-        np.negative(self._lo, out=self._lo)
+        sq = self._slope * qd
+        np.subtract(self._stall, sq, out=self._hi)
+        np.subtract(self._neg_stall, sq, out=self._lo)
         d.ctrl[self._actuators] = np.minimum(np.maximum(tau, self._lo), self._hi)
         if self.friction == "eq41":
             _bv, bd, bs, eps = self._friction
@@ -564,7 +573,8 @@ def internal_force(grip_force: np.ndarray, ee_position: np.ndarray) -> np.ndarra
 def simulate(config: ConfigLike = None, controller: str = "osmc",
              payload: Optional[float] = None, attachment: str = "rigid",
              rope_length: float = DEFAULT_ROPE_LENGTH, friction: str = "native",
-             timestep: Optional[float] = None, out: Optional[str] = None) -> Dict[str, Any]:
+             timestep: Optional[float] = None, out: Optional[str] = None,
+             integrator: str = "implicitfast") -> Dict[str, Any]:
     """One closed-loop run of the configured task in MuJoCo (sampled timing:
     the controller at ``simulation.control_rate`` with a zero-order hold).
 
@@ -572,15 +582,17 @@ def simulate(config: ConfigLike = None, controller: str = "osmc",
     is always ``"sampled"``), plus ``attachment`` (``"rigid"``, ``"ropes"``,
     ``"none"``), ``rope_length`` (m), ``friction`` (``"native"``,
     ``"eq41"``), ``timestep`` (MuJoCo's step, s; default
-    ``simulation.plant_step``) and ``out`` (an MCAP file to write: the
-    channels of ``cooparm simulate`` plus ``/payload`` and ``/grip_force``).
+    ``simulation.plant_step``), ``integrator`` (see :data:`INTEGRATORS`)
+    and ``out`` (an MCAP file to write: the channels of ``cooparm
+    simulate`` plus ``/payload`` and ``/grip_force``).
     Extra fields: ``grip_force`` (N, 2, 3) the force MuJoCo's constraints
     put on each gripper, ``internal_force`` (N,), ``payload_position`` (N,
     3), ``payload_quat`` (N, 4), ``mjcf`` (the model), ``cost`` (wall time
     split between the controller and MuJoCo).
     """
     ctrl = _controller(controller, config, payload)
-    plant = Plant(ctrl, ctrl.payload, attachment, rope_length, friction, timestep)
+    plant = Plant(ctrl, ctrl.payload, attachment, rope_length, friction, timestep,
+                  integrator=integrator)
     result = _run(plant, ctrl, record=True, stop=False)
     result["payload"] = ctrl.payload
     result["mjcf"] = plant.mjcf
@@ -661,7 +673,8 @@ def write_mcap(path: str, result: Dict[str, Any], ctrl, plant: Plant) -> str:
 
 def dlcc(config: ConfigLike = None, controllers: Optional[Sequence[str]] = None,
          attachment: str = "rigid", rope_length: float = DEFAULT_ROPE_LENGTH,
-         friction: str = "native", timestep: Optional[float] = None) -> List[Dict[str, Any]]:
+         friction: str = "native", timestep: Optional[float] = None,
+         integrator: str = "implicitfast") -> List[Dict[str, Any]]:
     """The DLCC search of Fig. 8 in MuJoCo (sampled timing), one per
     controller (default ``controller.which``): the payload raised by
     ``dlcc.step`` from ``dlcc.start_payload`` until a trial fails, then
@@ -686,7 +699,8 @@ def dlcc(config: ConfigLike = None, controllers: Optional[Sequence[str]] = None,
         def run(grams: int) -> Dict[str, Any]:
             mass = grams / 1000.0
             ctrl = _controller(kind, config, mass)
-            plant = Plant(ctrl, mass, attachment, rope_length, friction, timestep)
+            plant = Plant(ctrl, mass, attachment, rope_length, friction, timestep,
+                          integrator=integrator)
             o = _run(plant, ctrl, record=False, stop=True)
             f = o["failure"]
             trials.append({
