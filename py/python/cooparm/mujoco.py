@@ -574,7 +574,7 @@ def simulate(config: ConfigLike = None, controller: str = "osmc",
              payload: Optional[float] = None, attachment: str = "rigid",
              rope_length: float = DEFAULT_ROPE_LENGTH, friction: str = "native",
              timestep: Optional[float] = None, out: Optional[str] = None,
-             integrator: str = "implicitfast") -> Dict[str, Any]:
+             integrator: str = "implicitfast", stop: bool = False) -> Dict[str, Any]:
     """One closed-loop run of the configured task in MuJoCo (sampled timing:
     the controller at ``simulation.control_rate`` with a zero-order hold).
 
@@ -584,7 +584,10 @@ def simulate(config: ConfigLike = None, controller: str = "osmc",
     ``"eq41"``), ``timestep`` (MuJoCo's step, s; default
     ``simulation.plant_step``), ``integrator`` (see :data:`INTEGRATORS`)
     and ``out`` (an MCAP file to write: the channels of ``cooparm
-    simulate`` plus ``/payload`` and ``/grip_force``).
+    simulate`` plus ``/payload`` and ``/grip_force``). ``stop=True`` ends
+    the run at the first failure of the DLCC trial predicate, as a trial of
+    :func:`dlcc` (``failure`` says why; a failing control law is such a
+    failure instead of a :class:`cooparm.SimulationError`).
     Extra fields: ``grip_force`` (N, 2, 3) the force MuJoCo's constraints
     put on each gripper, ``internal_force`` (N,), ``payload_position`` (N,
     3), ``payload_quat`` (N, 4), ``mjcf`` (the model), ``cost`` (wall time
@@ -593,7 +596,7 @@ def simulate(config: ConfigLike = None, controller: str = "osmc",
     ctrl = _controller(controller, config, payload)
     plant = Plant(ctrl, ctrl.payload, attachment, rope_length, friction, timestep,
                   integrator=integrator)
-    result = _run(plant, ctrl, record=True, stop=False)
+    result = _run(plant, ctrl, record=True, stop=stop)
     result["payload"] = ctrl.payload
     result["mjcf"] = plant.mjcf
     if out is not None:
