@@ -13,10 +13,9 @@
    with the wall time split between the controller and MuJoCo (budget: 6 s
    simulated in <= 5 s wall).
 
-Each figure of (1) is the median of 7 repeats.
+Each figure of (1) is the fastest of 9 repeats.
 """
 
-import statistics
 import time
 
 import numpy as np
@@ -32,17 +31,20 @@ def trajectory(ctrl, n, rate=1000.0):
     return t, q, qd
 
 
-def per_step(run, n, repeat=7):
+def per_step(run, n, repeat=9):
+    """The fastest of ``repeat`` timed loops, per step: on a shared machine
+    the other processes only ever add time, so the minimum is the figure
+    least disturbed by them."""
     times = []
     for _ in range(repeat):
         t0 = time.perf_counter()
         run()
         times.append((time.perf_counter() - t0) / n)
-    return statistics.median(times)
+    return min(times)
 
 
-def overhead(cls, n=2000):
-    ctrl = cls(None, payload=0.5)
+def overhead(cls, n=2000, config=None):
+    ctrl = cls(config, payload=0.5)
     t, q, qd = trajectory(ctrl, n)
     out = np.zeros(6)
 
@@ -66,9 +68,13 @@ def overhead(cls, n=2000):
 
 def main():
     print("controller  Rust step (step_many)  Python step  overhead  with out=  overhead")
-    for cls in (cooparm.Osmc, cooparm.Sdre):
-        rust, py_new, py_out = overhead(cls)
-        print(f"{cls.__name__:10s}  {1e6 * rust:18.2f} us  {1e6 * py_new:8.2f} us  "
+    print("            (per step)")
+    # The frozen gain makes the Rust step short, so its run-to-run noise
+    # hides less of the overhead.
+    for cls, config, label in ((cooparm.Osmc, None, "Osmc"), (cooparm.Sdre, None, "Sdre"),
+                               (cooparm.Osmc, {"controller": {"gain": "frozen"}}, "Osmc frozen")):
+        rust, py_new, py_out = overhead(cls, config=config)
+        print(f"{label:11s} {1e6 * rust:18.2f} us  {1e6 * py_new:8.2f} us  "
               f"{1e6 * (py_new - rust):6.2f} us  {1e6 * py_out:6.2f} us  "
               f"{1e6 * (py_out - rust):6.2f} us")
     import cooparm.mujoco as cm
