@@ -241,3 +241,20 @@ def test_dlcc_coarse_bracket_matches_cooparm():
     assert abs(a - b) <= max(0.05 * a, 0.1 + 1e-9), (a, b)
     assert ours["sdre"]["dlcc"] is None and theirs["sdre"]["dlcc"] is None
     assert theirs["sdre"]["trials"][0]["binding"] in ("torque", "error_tolerance", "numerical")
+
+
+def test_ropes_closed_loop_runs_away_and_stop_ends_the_run():
+    """The basket on ropes with OSMC: the controllers do not model the
+    ropes' inward pull and the base joints run away (docs/reproduction.md).
+    ``stop=True`` ends the run at the DLCC rules' first failure, the records
+    up to it; without it the failing control law is a SimulationError."""
+    run = cm.simulate(None, controller="osmc", payload=0.5, attachment="ropes", stop=True)
+    f = run["failure"]
+    assert f is not None and f["binding"] in ("error_tolerance", "torque", "numerical"), f
+    assert run["simulated_time"] < 2.0
+    assert len(run["t"]) == int(round(run["simulated_time"] * 1000)) + 1
+    assert run["ee_error_norm"][-1].max() > 0.01
+    base = [0, 3]
+    assert np.abs(run["q"][-1, base] - run["q_des"][-1, base]).max() > 0.02
+    with pytest.raises(cooparm.SimulationError):
+        cm.simulate(None, controller="osmc", payload=0.5, attachment="ropes")
