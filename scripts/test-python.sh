@@ -16,13 +16,17 @@ if [ ! -x "$VENV/bin/python" ]; then
 fi
 PY="$VENV/bin/python"
 "$PY" -m pip install --quiet --upgrade pip
-# The package's dependencies and its `test` extra (one list, in py/pyproject.toml)
-# first, wheels only; then the package itself.
-mapfile -t DEPS < <("$PY" -c '
+# Test dependencies first (wheels only): the package's dependencies, the
+# `test` extra and the `mujoco` extra of py/pyproject.toml, their one list
+# (the second plant's tests run, never skipped). Then the package itself.
+mapfile -t TEST_DEPS < <("$PY" -c '
 import sys, tomllib
-p = tomllib.load(open(sys.argv[1], "rb"))["project"]
-print("\n".join(p["dependencies"] + p["optional-dependencies"]["test"]))' py/pyproject.toml)
-"$PY" -m pip install --quiet --only-binary=:all: "${DEPS[@]}"
+with open(sys.argv[1], "rb") as f:
+    p = tomllib.load(f)["project"]
+extras = p["optional-dependencies"]
+print("\n".join(p["dependencies"] + extras["test"] + extras["mujoco"]))
+' py/pyproject.toml)
+"$PY" -m pip install --quiet --only-binary=:all: "${TEST_DEPS[@]}"
 "$PY" -m pip install --quiet ./py
 
 if [ -z "${COOPARM_BIN:-}" ]; then

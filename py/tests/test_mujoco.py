@@ -1,0 +1,260 @@
+"""The second plant: cooparm's controllers in MuJoCo (``cooparm.mujoco``).
+
+MuJoCo is a test dependency (py/pyproject.toml, extra ``test``), so these
+tests run wherever the suite runs. What they compare against: cooparm's own
+model and plant (an independent rigid-body implementation, here the thing
+under test is MuJoCo's agreement with it), and physical laws (mass-matrix
+scaling under a uniform mass deviation, static equilibrium of the payload).
+"""
+
+import importlib.util
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import cooparm
+import cooparm.mujoco as cm
+
+ROOT = Path(__file__).resolve().parents[2]
+NOMINAL = {"uncertainty": {"mass": 0.0, "inertia": 0.0, "friction": 0.0, "payload": 0.0}}
+
+
+def scout_states(rng, n):
+    robot = cooparm.Robot.scout()
+    lo, hi = robot.joint_limits
+    for _ in range(n):
+        yield rng.uniform(np.maximum(lo, -2.0), np.minimum(hi, 2.0)), rng.uniform(-2.0, 2.0, 6)
+
+
+def test_open_loop_model_equals_cooparm(rng):
+    """Mass matrix, bias forces C qd + G and end-effector positions of
+    MuJoCo's import of the Scout URDF against cooparm's model."""
+    ctrl = cooparm.Osmc(NOMINAL, payload=0.0)
+    plant = cm.Plant(ctrl, 0.0, attachment="none")
+    robot = cooparm.Robot.scout()
+    for q, qd in scout_states(rng, 20):
+        plant.set_joints(q, qd)
+        np.testing.assert_allclose(plant.mass_matrix(), robot.mass_matrix(q), rtol=0, atol=1e-12)
+        np.testing.assert_allclose(plant.bias(), robot.rnea(q, qd, np.zeros(6)), rtol=0, atol=1e-12)
+        for e, ee in enumerate(robot.end_effectors):
+            p, _ = robot.forward_kinematics(q, ee)
+            np.testing.assert_allclose(plant.ee_positions()[e], p, rtol=0, atol=1e-12)
+
+
+def test_plant_deviations_scale_the_dynamics(rng):
+    """+10 % on every link's mass and rotational inertia (centres of mass
+    fixed) scales M and C qd + G by exactly 1.1, since both are linear in
+    the inertial parameters; friction coefficients scale by 1.2."""
+    ctrl = cooparm.Osmc(None, payload=0.0)
+    cfg = cooparm.default_config()["uncertainty"]
+    assert cfg["mass"] == cfg["inertia"] == 0.1 and cfg["friction"] == 0.2
+    plant = cm.Plant(ctrl, 0.0, attachment="none")
+    robot = cooparm.Robot.scout()
+    for q, qd in scout_states(rng, 5):
+        plant.set_joints(q, qd)
+        np.testing.assert_allclose(plant.mass_matrix(), 1.1 * robot.mass_matrix(q), rtol=1e-12,
+                                   atol=1e-15)
+        np.testing.assert_allclose(plant.bias(), 1.1 * robot.rnea(q, qd, np.zeros(6)),
+                                   rtol=1e-12, atol=1e-14)
+    bv, bd, _, _ = robot.friction_parameters
+    np.testing.assert_allclose(plant.model.dof_damping[plant.dadr], 1.2 * bv, rtol=1e-15)
+    np.testing.assert_allclose(plant.model.dof_frictionloss[plant.dadr], 1.2 * bd, rtol=1e-15)
+    # Nothing limits the joints or the actuator force but eq (52).
+    assert not plant.model.jnt_limited.any()
+    assert not plant.model.jnt_actfrclimited.any()
+
+
+def test_actuators_are_clipped_to_the_motor_envelope(rng):
+    ctrl = cooparm.Osmc(None, payload=0.0)
+    plant = cm.Plant(ctrl, 0.0, attachment="none")
+    robot = cooparm.Robot.scout()
+    for q, qd in scout_states(rng, 10):
+        plant.set_joints(q, qd)
+        tau = rng.uniform(-3.0, 3.0, 6)
+        plant.apply(tau)
+        clipped, _ = robot.clip_torques(tau, qd)
+        np.testing.assert_allclose(plant.data.ctrl[plant.actuator_ids], clipped, rtol=0,
+                                   atol=1e-15)
+
+
+def test_payload_body_has_the_configured_mass_and_inertia():
+    inertia = [[2e-3, 0, 0], [0, 3e-3, 0], [0, 0, 4e-3]]
+    cfg = {"payload": {"inertia": inertia}, "uncertainty": {"payload": 0.1}}
+    ctrl = cooparm.Osmc(cfg, payload=0.5)
+    plant = cm.Plant(ctrl, 0.5, attachment="rigid")
+    b = plant.model.body("payload")
+    assert b.mass[0] == pytest.approx(0.55, rel=1e-15)
+    np.testing.assert_allclose(np.sort(b.inertia), [2e-3, 3e-3, 4e-3], rtol=1e-12)
+    assert "<freejoint" in plant.mjcf or 'type="free"' in plant.mjcf
+
+
+def test_bad_arguments_are_value_errors():
+    ctrl = cooparm.Osmc(None, payload=0.1)
+    with pytest.raises(cooparm.InvalidInputError, match="attachment"):
+        cm.Plant(ctrl, 0.1, attachment="glue")
+    with pytest.raises(cooparm.InvalidInputError, match="friction"):
+        cm.Plant(ctrl, 0.1, friction="magic")
+    with pytest.raises(cooparm.InvalidInputError, match="rope_length"):
+        cm.Plant(ctrl, 0.1, attachment="ropes", rope_length=0.1)
+    with pytest.raises(cooparm.InvalidInputError, match="payload"):
+        cm.Plant(ctrl, -1.0)
+    with pytest.raises(ValueError, match="controller"):
+        cm.simulate(controller="pid")
+    with pytest.raises(cooparm.InvalidInputError, match="control_rate"):
+        cm.simulate(None, payload=0.0, attachment="none", timestep=3e-4)
+
+
+def hold_at_start(plant, ctrl, seconds):
+    """The controller holding the path's start (its reference at t = 0: at
+    rest) for ``seconds``, at the control rate."""
+    rate = plant.config["simulation"]["control_rate"]
+    sub = int(round(1.0 / (rate * plant.model.opt.timestep)))
+    r0 = ctrl.reference(0.0)
+    plant.reset(r0["q"], r0["qd"])
+    for _ in range(int(seconds * rate)):
+        tau = ctrl.step(0.0, plant.q, plant.qd)
+        plant.hold(tau, sub)
+    import mujoco
+    mujoco.mj_forward(plant.model, plant.data)
+
+
+def test_rigid_at_rest_the_grippers_carry_the_payload_weight():
+    """Static equilibrium with the controller holding the start: the forces
+    the payload puts on the grippers add up to its weight, within 1 %."""
+    m = 0.5
+    ctrl = cooparm.Osmc(None, payload=m)
+    plant = cm.Plant(ctrl, m, attachment="rigid")
+    hold_at_start(plant, ctrl, 1.0)
+    weight = plant.payload_mass * cooparm.GRAVITY
+    f = plant.grip_forces()
+    total = f.sum(axis=0)
+    assert abs(-total[2] - weight) <= 0.01 * weight, (total, weight)
+    assert np.all(np.abs(total[:2]) <= 0.01 * weight), total
+    # Both grippers carry a share: the grasp is closed on both sides.
+    assert np.all(-f[:, 2] > 0.3 * weight), f
+
+
+def test_ropes_at_rest_carry_the_payload_weight():
+    """The basket hanging from grippers held still (the arms' joints given
+    an armature of 1e3 kg m^2, so no torque moves them): the two rope
+    tensions' vertical parts add up to the weight within 1 %, their
+    horizontal parts cancel, and the payload hangs at rest."""
+    import mujoco
+
+    m = 0.5
+    ctrl = cooparm.Osmc(None, payload=m)
+    plant = cm.Plant(ctrl, m, attachment="ropes")
+    plant.model.dof_armature[plant.dadr] = 1e3
+    r0 = ctrl.reference(0.0)
+    plant.reset(r0["q"], r0["qd"])
+    plant.hold(np.zeros(6), 2000)
+    mujoco.mj_forward(plant.model, plant.data)
+    weight = plant.payload_mass * cooparm.GRAVITY
+    tension = plant.rope_tensions()
+    ee = plant.ee_positions()
+    centre = plant.payload_pose()[:3]
+    vertical = tension * (ee[:, 2] - centre[2]) / np.linalg.norm(ee - centre, axis=1)
+    assert abs(vertical.sum() - weight) <= 0.01 * weight, (tension, weight)
+    total = plant.grip_forces().sum(axis=0)
+    assert np.all(np.abs(total[:2]) <= 0.01 * weight), total
+    assert np.all(tension > 0.3 * weight)
+    assert np.linalg.norm(plant.data.qvel) < 1e-3
+
+
+def run_both(config, payload, attachment):
+    ours = cooparm.simulate(config, controller="osmc", payload=payload, timing="sampled")
+    theirs = cm.simulate(config, controller="osmc", payload=payload, attachment=attachment)
+    return ours, theirs
+
+
+def test_closed_loop_without_payload_tracks_like_cooparms_plant():
+    """OSMC at 1 kHz on the Z path: the largest end-effector error in MuJoCo
+    within 10 % (or 0.1 mm) of cooparm's sampled plant."""
+    ours, theirs = run_both(None, 0.0, "none")
+    assert theirs["failure"] is None
+    assert len(theirs["t"]) == len(ours["t"])
+    a, b = max(ours["max_error"]), max(theirs["max_error"])
+    assert abs(a - b) <= max(0.1 * a, 1e-4), (a, b)
+    assert theirs["cost"]["wall_s"] < 60.0
+
+
+def test_rigid_half_kilo_error_traces_agree():
+    """0.5 kg held rigidly. The largest E(t) of both plants within 20 %, and
+    the vertical error traces (the direction of the payload's weight, loaded
+    alike in both) within 20 % of cooparm's largest. The horizontal ones
+    differ by construction: MuJoCo's payload closes the kinematic chain and
+    holds the grippers its width apart, where cooparm's plant imposes the
+    load-distribution forces on two free arms (docs/reproduction.md)."""
+    ours, theirs = run_both(None, 0.5, "rigid")
+    assert ours["ee_error_norm"].shape == theirs["ee_error_norm"].shape
+    a, b = max(ours["max_error"]), max(theirs["max_error"])
+    assert abs(a - b) <= 0.2 * a, (a, b)
+    z_ours, z_theirs = ours["ee_error"][:, :, 2], theirs["ee_error"][:, :, 2]
+    scale = np.abs(z_ours).max()
+    assert np.abs(z_ours - z_theirs).max() <= 0.2 * scale, (np.abs(z_ours - z_theirs).max(), scale)
+    # The closed chain: the grippers stay the payload's width apart in
+    # MuJoCo (to the constraint's compliance), not in cooparm's plant.
+    width = np.linalg.norm(np.subtract(*cooparm.default_config()["path"]["grip_offsets"]))
+
+    def gap(run):
+        return np.linalg.norm(run["ee_position"][:, 1] - run["ee_position"][:, 0], axis=1)
+
+    assert np.abs(gap(theirs) - width).max() < 1e-5
+    assert np.abs(gap(ours) - width).max() > 1e-4
+    # MuJoCo's constraint forces carry the weight along the path.
+    weight = 0.5 * cooparm.GRAVITY
+    mean_z = -theirs["grip_force"][:, :, 2].sum(axis=1).mean()
+    assert abs(mean_z - weight) < 0.1 * weight
+
+
+def test_recording_has_cooparms_channels_and_the_plants(tmp_path):
+    spec = importlib.util.spec_from_file_location("check_mcap", ROOT / "scripts" / "check_mcap.py")
+    checker = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(checker)
+    out = tmp_path / "mujoco.mcap"
+    cfg = {"path": {"z": {"duration": 0.5}}}
+    run = cm.simulate(cfg, payload=0.3, attachment="rigid", out=str(out))
+    topics = ["/joint_states", "/joints", "/end_effector", "/torque", "/sliding_surface",
+              "/load_share", "/payload", "/grip_force"]
+    assert checker.check(out, topics, ROOT / "docs" / "foxglove-layout.json") == []
+    rec = cooparm.read_mcap(out)
+    np.testing.assert_allclose(rec["/joints"]["q"], run["q"], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(rec["/grip_force"]["right.force"], run["grip_force"][:, 0],
+                               rtol=0, atol=1e-9)
+    np.testing.assert_allclose(rec["/payload"]["position"], run["payload_position"], rtol=0,
+                               atol=1e-12)
+
+
+def test_dlcc_coarse_bracket_matches_cooparm():
+    """The DLCC search in MuJoCo on a coarse grid (CI budget): the same
+    answer as cooparm's sampled search on that grid, within 5 % or one
+    refinement step; the SDRE with Table IV's weights fails at once in both
+    (unstable at 1 kHz)."""
+    cfg = {"dlcc": {"step": 0.5, "refinement": 0.1, "max_payload": 1.5},
+           "simulation": {"control": "sampled"}}
+    ours = {r["controller"]: r for r in cooparm.dlcc(cfg)}
+    theirs = {r["controller"]: r for r in cm.dlcc(cfg, attachment="rigid")}
+    a, b = ours["osmc"]["dlcc"], theirs["osmc"]["dlcc"]
+    assert a is not None and b is not None
+    assert abs(a - b) <= max(0.05 * a, 0.1 + 1e-9), (a, b)
+    assert ours["sdre"]["dlcc"] is None and theirs["sdre"]["dlcc"] is None
+    assert theirs["sdre"]["trials"][0]["binding"] in ("torque", "error_tolerance", "numerical")
+
+
+def test_ropes_closed_loop_runs_away_and_stop_ends_the_run():
+    """The basket on ropes with OSMC: the controllers do not model the
+    ropes' inward pull and the base joints run away (docs/reproduction.md).
+    ``stop=True`` ends the run at the DLCC rules' first failure, the records
+    up to it; without it the failing control law is a SimulationError."""
+    run = cm.simulate(None, controller="osmc", payload=0.5, attachment="ropes", stop=True)
+    f = run["failure"]
+    assert f is not None and f["binding"] in ("error_tolerance", "torque", "numerical"), f
+    assert run["simulated_time"] < 2.0
+    assert len(run["t"]) == int(round(run["simulated_time"] * 1000)) + 1
+    assert run["ee_error_norm"][-1].max() > 0.01
+    base = [0, 3]
+    assert np.abs(run["q"][-1, base] - run["q_des"][-1, base]).max() > 0.02
+    with pytest.raises(cooparm.SimulationError):
+        cm.simulate(None, controller="osmc", payload=0.5, attachment="ropes")
