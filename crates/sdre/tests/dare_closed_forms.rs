@@ -415,13 +415,16 @@ fn warm_start_reaches_the_root_or_falls_back() {
     let warm = solver.solve_from(&p, &m1(x_near)).unwrap();
     assert_eq!(warm.report.method, DareMethod::Newton);
     assert!(warm.report.refinement_steps >= 1);
+    // Newton stops at the control loop's `newton_tol` (relative residual
+    // 1e-11), as the warm CARE does.
+    assert!(warm.report.residual <= Settings::default().newton_tol);
     assert!(
-        (warm.X[(0, 0)] - x).abs() <= 1e-12 * x,
+        (warm.X[(0, 0)] - x).abs() <= 1e-10 * x,
         "{} vs {x}",
         warm.X[(0, 0)]
     );
     let k = a * b * x / (r + b * b * x);
-    assert!((warm.K[(0, 0)] - k).abs() <= 1e-12 * k);
+    assert!((warm.K[(0, 0)] - k).abs() <= 1e-10 * k);
     // Gain 0 leaves a = 1.5 unstable: the Newton start is refused.
     let cold = solver.solve_from(&p, &m1(0.0)).unwrap();
     assert_ne!(cold.report.method, DareMethod::Newton);
