@@ -76,7 +76,9 @@ pub enum ModelError {
         link: String,
     },
     /// A link is the child of two joints, or links form a cycle.
-    #[error("link '{link}' closes a kinematic loop ({detail}); only kinematic trees are supported")]
+    #[error(
+        "link '{link}' closes a kinematic loop ({detail}); only kinematic trees are supported"
+    )]
     KinematicLoop {
         /// A link on the loop.
         link: String,
