@@ -1,7 +1,9 @@
 //! Solver benches on the Scout SDC problem (12 states, 6 inputs): cold and
 //! warm CARE (A changed by 1 % per call), Lyapunov 12x12, expm 12x12, the
 //! finite-horizon gain with K-dot (warm), the PSA online evaluation; the
-//! same on one arm's 6-state problem and on a coupled 12-state problem.
+//! same on one arm's 6-state problem and on a coupled 12-state problem; and
+//! the whole-matrix kernels on coupled problems of the Scout's shape at 24,
+//! 48 and 96 states (`sdre-dense`).
 //! Budgets: benches/budgets.toml (wall time), benches/instruction_budgets.toml
 //! (instructions).
 //!
@@ -13,12 +15,13 @@
 mod harness;
 
 use criterion::{criterion_group, Criterion};
-use nalgebra::{SMatrix, U12, U6};
+use nalgebra::{DMatrix, Dyn, SMatrix, U12, U6};
 use sdre::{
     max_real_eigenvalue, CareSolver, Expm, FiniteHorizon, LyapunovSolver, PsaGeneral, PsaSeries,
     PsaSettings, RiccatiProblem, Settings,
 };
 use std::hint::black_box;
+use test_support::coupled::scout_shaped;
 use test_support::scout::{damping_block, perturbed, scout_sdc, M12, PSA_SERIES};
 
 fn solvers(c: &mut Criterion) {
@@ -119,6 +122,58 @@ fn solvers(c: &mut Criterion) {
     g.finish();
     arm_solvers(c, &A, &S, &Q);
     whole_solvers(c, &A, &S, &Q);
+    dense_solvers(c);
+}
+
+/// The whole-matrix kernels beyond the Scout: coupled problems of its shape
+/// (`test_support::coupled`, every joint coupled through a dense inverse
+/// inertia) at n = 24, 48, 96, `Dyn` sizes. `care_cold_<n>`: a cold solve
+/// with the default settings (SDA, Newton refinement, checks);
+/// `care_warm_<n>`: warm from the last solution with A changed by 1 % per
+/// call; `lyapunov_<n>`: Schur form of the closed loop and one solve;
+/// `expm_<n>`: `exp(0.01 A)`.
+fn dense_solvers(c: &mut Criterion) {
+    let mut g = harness::Group::new(c, "sdre-dense");
+    for n in [24usize, 48, 96] {
+        let f = scout_shaped(n);
+        let p = RiccatiProblem::from_s(&f.A, &f.S, &f.Q).expect("problem");
+        let mut solver = CareSolver::<Dyn>::new(n, Settings::default()).expect("solver");
+        let sol = solver.solve_cold(&p).expect("cold");
+        assert_eq!(
+            sol.report.subsystems, 1,
+            "the coupled fixture must not split"
+        );
+        let K0 = sol.K;
+        let mut body = || {
+            black_box(solver.solve_cold(black_box(&p)).expect("cold").K);
+        };
+        g.bench(&format!("care_cold_{n}"), &mut body);
+        let A2 = perturbed(&f.A);
+        let mut pw = p.clone();
+        let mut flip = false;
+        let mut body = || {
+            flip = !flip;
+            pw.set_pair(if flip { &A2 } else { &f.A }, &f.S)
+                .expect("set");
+            black_box(solver.solve(black_box(&pw)).expect("warm").K);
+        };
+        g.bench(&format!("care_warm_{n}"), &mut body);
+        let Acl = &f.A - &f.S * &K0;
+        let C = -(&f.Q + &K0 * &f.S * &K0);
+        let mut lw = LyapunovSolver::new(&Acl).expect("schur");
+        let mut X = DMatrix::zeros(n, n);
+        let mut body = || {
+            lw.refactor(black_box(&Acl)).expect("schur");
+            lw.solve_into(black_box(&C), &mut X).expect("lyap");
+            black_box(&X);
+        };
+        g.bench(&format!("lyapunov_{n}"), &mut body);
+        let mut ew = Expm::<Dyn>::new(n);
+        let mut Y = DMatrix::zeros(n, n);
+        let mut body = || ew.compute(black_box(&f.A), 0.01, &mut Y).expect("expm");
+        g.bench(&format!("expm_{n}"), &mut body);
+    }
+    g.finish();
 }
 
 type M6 = SMatrix<f64, 6, 6>;

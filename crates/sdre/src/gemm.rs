@@ -7,7 +7,11 @@
 //! runs about three times slower than these column-axpy loops at n = 12 (it
 //! switches to `matrixmultiply` only for dynamic sizes, which allocates its
 //! packing buffers on every call). Both products have fixed-size kernels for
-//! the control loop's sizes, chosen in `fixed_size.rs`.
+//! the control loop's sizes, chosen in `fixed_size.rs`. Every other order
+//! from [`BLOCKED_FROM`] on runs faer's product (register-blocked, vectorised
+//! for the CPU at run time, single-threaded, no allocation): 3.5 times the
+//! column loops' speed at n = 8, 3.8 at 24, 4.8 at 48 and 96 (measured in
+//! isolation, all transpositions).
 
 use crate::blas1::dot;
 use crate::dims::{Mat, StateAlloc, StateDim};
@@ -137,9 +141,21 @@ impl SizedKernel for Product<'_> {
         }
     }
 
-    /// Column axpys for an untransposed `a` (skipping zero factors), dot
-    /// products of contiguous columns for a transposed one.
+    /// From [`BLOCKED_FROM`] states faer's cache-blocked, vectorised
+    /// kernel; below, column axpys for an untransposed `a` (skipping zero
+    /// factors) and dot products of contiguous columns for a transposed one.
     fn general(self) {
+        if self.n >= BLOCKED_FROM {
+            blocked(self)
+        } else {
+            column_loops(self)
+        }
+    }
+}
+
+/// The general [`gemm`] below [`BLOCKED_FROM`].
+fn column_loops(p: Product<'_>) {
+    {
         let Product {
             n,
             c,
@@ -149,7 +165,7 @@ impl SizedKernel for Product<'_> {
             ta,
             b,
             tb,
-        } = self;
+        } = p;
         let nn = n * n;
         let (c, a, b) = (&mut c[..nn], &a[..nn], &b[..nn]);
         match ta {
@@ -191,6 +207,43 @@ impl SizedKernel for Product<'_> {
                 }
             }
         }
+    }
+}
+
+/// Order from which [`gemm`] of a size without a fixed-size kernel runs
+/// faer's product instead of the column loops (faster from here on; the
+/// subsystems of a split problem, mostly smaller, keep the loops).
+pub(crate) const BLOCKED_FROM: usize = 8;
+
+/// [`gemm`] by faer's matrix product (single-threaded), on views of the
+/// column-major slices: a transposed factor is a transposed view, not a copy.
+fn blocked(p: Product<'_>) {
+    let Product {
+        n,
+        c,
+        accum,
+        alpha,
+        a,
+        ta,
+        b,
+        tb,
+    } = p;
+    let nn = n * n;
+    let (a, b) = (view(a, n, ta), view(b, n, tb));
+    let c = faer::MatMut::from_column_major_slice_mut(&mut c[..nn], n, n);
+    let accum = match accum {
+        Accum::Replace => faer::Accum::Replace,
+        Accum::Add => faer::Accum::Add,
+    };
+    faer::linalg::matmul::matmul(c, accum, a, b, alpha, faer::Par::Seq);
+}
+
+/// `op(m)` of the column-major `n x n` slice `m` as a faer view.
+fn view(m: &[f64], n: usize, t: Op) -> faer::MatRef<'_, f64> {
+    let v = faer::MatRef::from_column_major_slice(&m[..n * n], n, n);
+    match t {
+        Op::N => v,
+        Op::T => v.transpose(),
     }
 }
 
@@ -357,8 +410,9 @@ mod tests {
 
     #[test]
     fn gemm_all_transposes_match_naive() {
-        // 5: generic loops; 6 and 12: the fixed-size kernels.
-        for n in [5usize, 6, 12] {
+        // 5: generic loops; 6 and 12: the fixed-size kernels; 16 and 33:
+        // the blocked product.
+        for n in [5usize, 6, 12, BLOCKED_FROM, 33] {
             gemm_case(n);
         }
     }

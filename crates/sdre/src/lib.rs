@@ -33,7 +33,7 @@
 //! | [`checks`] | residual, symmetry, Hurwitz certificate with a margin, PBH diagnosis | shifted Lyapunov certificate, eigenvalues as fallback |
 //! | [`problem`] | validated `(A, S, Q)` | shapes, finiteness, symmetry, R > 0, S >= 0 (Q any symmetric) |
 //! | `decoupling` | independent subsystems (the Scout's arms) | connected components of the coupling graph; every solver runs per block |
-//! | `gemm`, `lu`, `cholesky`, `blas1` | matrix products, LU, Cholesky, dot products and norms on column-major storage | column-axpy loops |
+//! | `gemm`, `lu`, `cholesky`, `blas1` | matrix products, LU, Cholesky, dot products and norms on column-major storage | column-axpy loops; faer's blocked product and triangular solves for the larger dynamic sizes |
 //! | `fixed_size` | the choice of a kernel's fixed-size copy for the control loop's sizes (12 and 6 states) | one dispatch for every kernel |
 //!
 //! * **Cold CARE: SDA.** It needs no stabilising initial guess, works on
@@ -69,9 +69,12 @@
 //!   written here (`schur.rs`, `lu.rs`, `gemm.rs`). nalgebra's `Schur` has no
 //!   exceptional shifts and did not converge on the Scout's closed loop (two
 //!   identical arms give a derogatory matrix), and its statically sized
-//!   product is about 3x slower than a column-axpy loop at n = 12. faer was
-//!   not added: its compile cost is large and its small-matrix overheads do
-//!   not pay at n = 12.
+//!   product is about 3x slower than a column-axpy loop at n = 12. The
+//!   control loop's sizes (12 and 6 states) run fixed-size copies of these
+//!   kernels (`fixed_size.rs`); the other dynamic sizes use faer
+//!   (single-threaded) where it is faster: its product from 8 states, a
+//!   panel LU whose trailing updates and triangular solves are faer's from
+//!   32 (`gemm.rs`, `lu.rs`).
 //!
 //! # Sizes and allocation
 //!

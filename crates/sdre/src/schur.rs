@@ -189,6 +189,10 @@ impl SizedKernel for RealSchur<'_> {
     }
 }
 
+/// Rows of the largest matrix whose Hessenberg reduction keeps its
+/// scratch vector on the stack (2 KiB).
+const STACK_ROWS: usize = 256;
+
 #[inline(always)]
 fn schur_kernel(h: &mut [f64], z: &mut [f64], n: usize) -> Option<usize> {
     z[..n * n].iter_mut().for_each(|v| *v = 0.0);
@@ -199,6 +203,16 @@ fn schur_kernel(h: &mut [f64], z: &mut [f64], n: usize) -> Option<usize> {
         return Some(0);
     }
     // Hessenberg reduction, column by column (reflectors of any length).
+    // The product of a reflector with the matrix, on the stack up to
+    // `STACK_ROWS` rows (one allocation per call above).
+    let mut wbuf = [0.0f64; STACK_ROWS];
+    let mut wheap = Vec::new();
+    let w: &mut [f64] = if n <= STACK_ROWS {
+        &mut wbuf[..n]
+    } else {
+        wheap.resize(n, 0.0);
+        &mut wheap[..]
+    };
     for k in 0..n.saturating_sub(2) {
         let len = n - k - 1;
         let x = &h[k * n + k + 1..k * n + n];
@@ -233,14 +247,7 @@ fn schur_kernel(h: &mut [f64], z: &mut [f64], n: usize) -> Option<usize> {
         }
         // right: all rows, columns k+1..n; then z = z P. Column-axpy form:
         // w = M u (contiguous columns), M[:, c] -= beta w u_c.
-        let mut wbuf = [0.0f64; 64];
-        let mut wheap = Vec::new();
-        let w: &mut [f64] = if n <= 64 {
-            &mut wbuf[..n]
-        } else {
-            wheap.resize(n, 0.0);
-            &mut wheap[..]
-        };
+        w.iter_mut().for_each(|x| *x = 0.0);
         for c in 0..len {
             let uc = h[k * n + k + 1 + c];
             let col = &h[(k + 1 + c) * n..(k + 2 + c) * n];

@@ -1,15 +1,18 @@
 //! For a fixed size (`Const<12>`, the Scout problem) the control-loop calls
 //! allocate nothing once their workspaces exist: a counting global allocator
 //! watches cold and warm CARE solves, the finite-horizon gain, expm, the
-//! Lyapunov solver and both PSA evaluations.
+//! Lyapunov solver and both PSA evaluations. The dynamic-size kernels of
+//! larger coupled problems (blocked products, LU and triangular solves)
+//! allocate nothing either: expm and the Lyapunov solver at 24 to 96 states.
 #![allow(clippy::unwrap_used)]
 #![allow(non_snake_case)]
 
-use nalgebra::{SMatrix, U12};
+use nalgebra::{DMatrix, Dyn, SMatrix, U12};
 use sdre::{
     CareSolver, Expm, FiniteHorizon, LyapunovSolver, PsaGeneral, PsaSeries, PsaSettings,
     RiccatiProblem, Settings,
 };
+use test_support::coupled::scout_shaped;
 use test_support::scout::{damping_block, perturbed, scout_sdc, PSA_SERIES};
 
 #[global_allocator]
@@ -58,4 +61,35 @@ fn control_loop_calls_do_not_allocate() {
     });
     assert!(acc.is_finite());
     assert_eq!(n, 0, "heap allocations in the control-loop calls");
+}
+
+#[test]
+fn dense_kernels_do_not_allocate() {
+    for n in [24usize, 48, 96] {
+        let f = scout_shaped(n);
+        let p = RiccatiProblem::from_s(&f.A, &f.S, &f.Q).unwrap();
+        let K = CareSolver::<Dyn>::new(n, Settings::default())
+            .unwrap()
+            .solve_cold(&p)
+            .unwrap()
+            .K;
+        let Acl = &f.A - &f.S * &K;
+        let mut ex = Expm::<Dyn>::new(n);
+        let mut lyap = LyapunovSolver::new(&Acl).unwrap();
+        let (mut X, mut Y) = (DMatrix::zeros(n, n), DMatrix::zeros(n, n));
+        let mut body = || {
+            ex.compute(&f.A, 0.01, &mut Y).unwrap();
+            ex.compute(&Acl, 6.0, &mut Y).unwrap();
+            lyap.refactor(&Acl).unwrap();
+            lyap.solve_into(&f.Q, &mut X).unwrap();
+            X[(0, 0)] + Y[(0, 0)]
+        };
+        body();
+        let count = test_support::allocations_in(|| {
+            for _ in 0..5 {
+                assert!(body().is_finite());
+            }
+        });
+        assert_eq!(count, 0, "heap allocations in the dense kernels at n = {n}");
+    }
 }

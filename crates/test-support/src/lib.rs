@@ -5,11 +5,14 @@
 //!   that the control-loop calls allocate nothing;
 //! - [`scout`]: postures, a trajectory, the controllers of a control step
 //!   and the SDC problem of the Scout;
+//! - [`coupled`]: a coupled problem of the Scout's shape at any size (the
+//!   dense solver benches);
 //! - [`files`]: scratch directories;
 //! - `mcap` (feature `mcap`): an MCAP file read back with every message
 //!   checked against its channel's JSON Schema.
 
 pub mod alloc;
+pub mod coupled;
 pub mod files;
 #[cfg(feature = "mcap")]
 pub mod mcap;

@@ -3,7 +3,8 @@
 //! and the nominal SDC problem (eqs 48-50) with the paper's weights.
 #![allow(non_snake_case)]
 
-use nalgebra::{SMatrix, Vector3};
+use nalgebra::allocator::Allocator;
+use nalgebra::{DefaultAllocator, Dim, OMatrix, SMatrix, Vector3};
 use osmc::nominal::NominalModel;
 use osmc::{
     Controller, GainSource, Horizon, Joints, Osmc, PsaForm, Reference, Sdre, Settings, State,
@@ -160,8 +161,11 @@ pub fn scout_sdc() -> ScoutSdc {
 
 /// `a` with each entry changed by -1 %, -0.5 %, 0, +0.5 % or +1 % (a fixed
 /// pattern): the next control step's state matrix, for warm starts.
-pub fn perturbed<const N: usize>(a: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
-    SMatrix::from_fn(|i, j| a[(i, j)] * (1.0 + 0.01 * (((i * 7 + j * 3) % 5) as f64 - 2.0) / 2.0))
+pub fn perturbed<R: Dim, C: Dim>(a: &OMatrix<f64, R, C>) -> OMatrix<f64, R, C>
+where
+    DefaultAllocator: Allocator<R, C>,
+{
+    a.map_with_location(|i, j, x| x * (1.0 + 0.01 * (((i * 7 + j * 3) % 5) as f64 - 2.0) / 2.0))
 }
 
 /// The PSA series of the solver fixtures (about [`scout_sdc`] along
