@@ -373,4 +373,26 @@ fn print_table(
         limit.joint,
         limit.t
     );
+    if scenario.config.dlcc.limits == dlcc::config::LimitReport::All {
+        use dlcc::physical_limit::LimitModel;
+        for (label, model) in [
+            ("halved", LimitModel::Equal),
+            ("best rigid", LimitModel::BestInternalForce),
+        ] {
+            match scenario.physical_limit_of(model) {
+                Ok(l) => say!(
+                    "{:<11} {:<10} {:>10.3} {:>11} {:>10}  perfect tracking needs {:.3} N m at {} at t = {:.3} s",
+                    label,
+                    "limit",
+                    l.payload,
+                    "",
+                    format!("{:.0} %", 100.0 * l.payload / limit.payload),
+                    l.torque,
+                    l.joint,
+                    l.t
+                ),
+                Err(e) => say!("{label} limit: {e}"),
+            }
+        }
+    }
 }

@@ -7,12 +7,20 @@
 //! following its desired path (the grippers hold it; a centimetre of tracking
 //! error changes its inertial force by far less than its weight), split
 //! between the arms by the optimal distribution of eqs (43)-(46) evaluated
-//! with the plant's own parameters at its actual state: the paper's model of
-//! how the two grippers share the basket.
+//! with the plant's own parameters at its actual state (the paper's model of
+//! how the two grippers share the basket, [`LoadSplit::Optimal`]: a rigid
+//! grasp that transmits the internal force the distribution commands), or
+//! halved between them ([`LoadSplit::Equal`]: no internal force). The forces
+//! are applied at every payload mass, zero included, so that the plant is
+//! continuous in the mass (the optimal split adds an internal force even to
+//! a zero wrench).
 
 use nalgebra::{DMatrix, Matrix3, Vector3};
 use osmc::{Joints, Reference, State, ARMS, DOF};
-use scout_dyn::{Balance, Data, LoadDistribution, Payload, Robot, Share};
+use scout_dyn::{
+    centre_on_grip_line, equal_shares, Balance, Data, LoadDistribution, LoadSplit, Payload, Robot,
+    Share,
+};
 
 use crate::error::{DlccError, Result};
 
@@ -55,6 +63,7 @@ pub struct PerturbedPlant {
     data: Data,
     payload: Payload,
     load: LoadDistribution,
+    split: LoadSplit,
     shares: [Share; ARMS],
     u_scratch: [f64; DOF],
 }
@@ -73,12 +82,14 @@ fn check(name: &str, v: f64) -> Result<()> {
 
 impl PerturbedPlant {
     /// The plant for the nominal `robot`, its `deviations`, a payload of
-    /// nominal mass `payload_mass` (kg) and load-distribution weights.
+    /// nominal mass `payload_mass` (kg), load-distribution weights and the
+    /// split of the payload's wrench between the grippers.
     pub fn new(
         robot: &Robot,
         deviations: &Deviations,
         payload_mass: f64,
         load_weights: &[Matrix3<f64>; ARMS],
+        split: LoadSplit,
     ) -> Result<PerturbedPlant> {
         check("uncertainty.mass", deviations.mass)?;
         check("uncertainty.inertia", deviations.inertia)?;
@@ -107,6 +118,7 @@ impl PerturbedPlant {
             data,
             payload,
             load,
+            split,
             shares: [Share {
                 force: Vector3::zeros(),
                 percent: 0.0,
@@ -118,6 +130,12 @@ impl PerturbedPlant {
     /// The plant's robot model.
     pub fn robot(&self) -> &Robot {
         &self.robot
+    }
+
+    /// The forces the payload exerts on the grippers at the last
+    /// [`PerturbedPlant::acceleration`].
+    pub fn shares(&self) -> &[Share; ARMS] {
+        &self.shares
     }
 
     /// The payload as the plant sees it.
@@ -138,33 +156,41 @@ impl PerturbedPlant {
         self.robot
             .update(&mut self.data, state.q.as_slice(), state.qd.as_slice())?;
         let mut total = *tau;
-        if self.payload.mass > 0.0 {
-            let wrench = self.payload.wrench_on_arms(
-                &self.robot.gravity,
-                &reference.object_acceleration,
-                &Vector3::zeros(),
-                &Vector3::zeros(),
-            );
-            self.load.distribute(
-                &self.robot,
-                &mut self.data,
-                reference.qdd.as_slice(),
-                &wrench,
-                &reference.object_position,
-                Balance::Force,
-                &mut self.shares,
-                &mut self.u_scratch,
-            )?;
-            for e in 0..ARMS {
-                let chain = &self.robot.chains[e];
-                let f = self.shares[e].force;
-                // tau += J^T f: column k of the position Jacobian is the
-                // velocity of the end-effector point for joint k.
-                let mut jac = nalgebra::SMatrix::<f64, 6, DOF>::zeros();
-                self.robot.jacobian_into(&self.data, e, &mut jac)?;
-                for k in chain.first..chain.first + chain.dof {
-                    total[k] += jac[(0, k)] * f.x + jac[(1, k)] * f.y + jac[(2, k)] * f.z;
-                }
+        let wrench = self.payload.wrench_on_arms(
+            &self.robot.gravity,
+            &reference.object_acceleration,
+            &Vector3::zeros(),
+            &Vector3::zeros(),
+        );
+        match self.split {
+            // A point mass held at two points, on the line through them:
+            // force and moment balanced.
+            LoadSplit::Optimal => {
+                let p0 = self.robot.ee_pose(&self.data, 0)?.translation;
+                let p1 = self.robot.ee_pose(&self.data, 1)?.translation;
+                let centre = centre_on_grip_line(&p0, &p1, &reference.object_position);
+                self.load.distribute(
+                    &self.robot,
+                    &mut self.data,
+                    reference.qdd.as_slice(),
+                    &wrench,
+                    &centre,
+                    Balance::ForceAndMoment,
+                    &mut self.shares,
+                    &mut self.u_scratch,
+                )?
+            }
+            LoadSplit::Equal => equal_shares(&wrench, &mut self.shares),
+        }
+        for e in 0..ARMS {
+            let chain = &self.robot.chains[e];
+            let f = self.shares[e].force;
+            // tau += J^T f: column k of the position Jacobian is the
+            // velocity of the end-effector point for joint k.
+            let mut jac = nalgebra::SMatrix::<f64, 6, DOF>::zeros();
+            self.robot.jacobian_into(&self.data, e, &mut jac)?;
+            for k in chain.first..chain.first + chain.dof {
+                total[k] += jac[(0, k)] * f.x + jac[(1, k)] * f.y + jac[(2, k)] * f.z;
             }
         }
         self.robot

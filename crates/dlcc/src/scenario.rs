@@ -8,16 +8,16 @@ use osmc::{
     UncertaintyBounds,
 };
 use rayon::prelude::*;
-use scout_dyn::{LoadDistribution, Robot};
+use scout_dyn::{LoadDistribution, LoadSplit, Robot};
 
 use crate::config::{
-    Config, ControlTiming, ControllerChoice, GainChoice, HorizonChoice, SwitchingChoice,
-    TorqueCriterion,
+    Attachment, Config, ControlTiming, ControllerChoice, Distribution, GainChoice, HorizonChoice,
+    SdreBaselineChoice, SwitchingChoice, TorqueCriterion,
 };
 use crate::error::Result;
 use crate::path::JointReference;
 use crate::perturbed_plant::{Deviations, PerturbedPlant};
-use crate::physical_limit::{physical_limit, PhysicalLimit};
+use crate::physical_limit::{physical_limit, LimitModel, PhysicalLimit};
 use crate::record::TrialRecord;
 use crate::search::{search, SearchGrid, SearchResult};
 use crate::simulate::{simulate, Outcome, SimSettings, StopRule, Timing, TimingKind, TorqueRule};
@@ -111,6 +111,14 @@ impl Scenario {
                 disturbance: Joints::from_iterator(c.bounds.disturbance.iter().copied()),
             },
             payload_mass: 0.0,
+            load_split: match config.payload.distribution {
+                Distribution::Optimal => LoadSplit::Optimal,
+                Distribution::Halved => LoadSplit::Equal,
+            },
+            sdre_baseline: match c.sdre {
+                SdreBaselineChoice::Full => osmc::SdreBaseline::Full,
+                SdreBaselineChoice::Regulator => osmc::SdreBaseline::Regulator,
+            },
         };
         settings
             .validate()
@@ -156,7 +164,17 @@ impl Scenario {
             &self.deviations,
             mass,
             &self.settings.load_weights,
+            self.plant_split(),
         )
+    }
+
+    /// How the plant splits the payload between the grippers: a rigid grasp
+    /// transmits what the distribution commands, `halved` always halves.
+    pub fn plant_split(&self) -> LoadSplit {
+        match self.config.payload.attachment {
+            Attachment::Rigid => self.settings.load_split,
+            Attachment::Halved => LoadSplit::Equal,
+        }
     }
 
     /// The controllers the configuration asks for.
@@ -265,8 +283,18 @@ impl Scenario {
         )
     }
 
-    /// The physical limit of the plant on this path.
+    /// The physical limit of the plant on this path (its attachment and
+    /// distribution).
     pub fn physical_limit(&self) -> Result<PhysicalLimit> {
+        self.physical_limit_of(match self.plant_split() {
+            LoadSplit::Optimal => LimitModel::Optimal,
+            LoadSplit::Equal => LimitModel::Equal,
+        })
+    }
+
+    /// The physical limit on this path of the plant with its payload split
+    /// by `model`.
+    pub fn physical_limit_of(&self, model: LimitModel) -> Result<PhysicalLimit> {
         let plant = self.plant(0.0)?;
         let weights = self
             .settings
@@ -279,6 +307,7 @@ impl Scenario {
             plant.robot(),
             self.deviations.payload,
             &load,
+            model,
             &self.reference,
             1e-3,
         )

@@ -32,4 +32,6 @@ pub use controller::{Controller, Joints, Reference, State, StepOutput, ARMS, DOF
 pub use error::ControlError;
 pub use osmc_law::{Osmc, OsmcDiagnostics};
 pub use sdre_law::Sdre;
-pub use settings::{GainSource, Horizon, PsaForm, Settings, Switching, UncertaintyBounds};
+pub use settings::{
+    GainSource, Horizon, PsaForm, SdreBaseline, Settings, Switching, UncertaintyBounds,
+};

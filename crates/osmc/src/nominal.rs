@@ -3,7 +3,10 @@
 //! feed-forward (eqs 40-46).
 
 use nalgebra::{Matrix3, SMatrix, Vector3};
-use scout_dyn::{Balance, Data, LoadDistribution, Payload, Robot, Share, Terms};
+use scout_dyn::{
+    centre_on_grip_line, equal_shares, Balance, Data, LoadDistribution, LoadSplit, Payload, Robot,
+    Share, Terms,
+};
 
 use crate::controller::{Joints, Reference, State, ARMS, DOF, STATES};
 use crate::error::ControlError;
@@ -57,6 +60,7 @@ pub struct NominalModel {
     data: Data,
     terms: Terms<DOF, ARMS>,
     load: LoadDistribution,
+    split: LoadSplit,
     payload: Payload,
     R_inv: JointMatrix,
     u_scratch: [f64; DOF],
@@ -99,6 +103,7 @@ impl NominalModel {
             data,
             terms: Terms::default(),
             load,
+            split: LoadSplit::Optimal,
             payload,
             R_inv: (R_inv + R_inv.transpose()) * 0.5,
             u_scratch: [0.0; DOF],
@@ -121,6 +126,12 @@ impl NominalModel {
                 J: [SMatrix::zeros(); ARMS],
             },
         })
+    }
+
+    /// How the load feed-forward splits the payload between the arms
+    /// (default: the optimal distribution of eqs 43-46).
+    pub fn set_load_split(&mut self, split: LoadSplit) {
+        self.split = split;
     }
 
     /// The nominal robot.
@@ -186,27 +197,28 @@ impl NominalModel {
             &Vector3::zeros(),
             &Vector3::zeros(),
         );
-        if self.payload.mass > 0.0 {
-            // Rigid-body inverse dynamics at the desired accelerations from
-            // the terms already at hand (no second RNEA pass).
-            let tau_rb = t.M * reference.qdd + t.C * state.qd + t.G;
-            self.load.distribute_torques(
-                robot,
-                &mut self.data,
-                tau_rb.as_slice(),
-                &wrench,
-                &reference.object_position,
-                Balance::Force,
-                &mut st.shares,
-                &mut self.u_scratch,
-            )?;
-        } else {
-            for s in st.shares.iter_mut() {
-                *s = Share {
-                    force: Vector3::zeros(),
-                    percent: 0.0,
-                };
+        // Evaluated at every mass, zero included, so that the feed-forward is
+        // continuous in the payload: the optimal split adds an internal force
+        // even to a zero wrench. The payload is a point mass held at two
+        // points, on the line through them, so its moment is balanced too
+        // (eq 43 with moments).
+        match self.split {
+            LoadSplit::Optimal => {
+                // Rigid-body inverse dynamics at the desired accelerations
+                // from the terms already at hand (no second RNEA pass).
+                let tau_rb = t.M * reference.qdd + t.C * state.qd + t.G;
+                self.load.distribute_torques(
+                    robot,
+                    &mut self.data,
+                    tau_rb.as_slice(),
+                    &wrench,
+                    &centre_on_grip_line(&st.p[0], &st.p[1], &reference.object_position),
+                    Balance::ForceAndMoment,
+                    &mut st.shares,
+                    &mut self.u_scratch,
+                )?;
             }
+            LoadSplit::Equal => equal_shares(&wrench, &mut st.shares),
         }
         for k in 0..DOF {
             let nonlinear = robot.friction[k].nonlinear(state.qd[k]);

@@ -57,6 +57,7 @@ impl Osmc {
             &settings.load_weights,
             settings.payload_mass,
         )?;
+        nominal.set_load_split(settings.load_split);
         let mut gains = Gains::new(settings.gain, settings.horizon, &settings.Q, &settings.R)?;
         prepare_psa(settings, &mut nominal, &mut gains)?;
         Ok(Osmc {

@@ -7,7 +7,7 @@ use crate::controller::{Controller, Joints, Reference, State, StepOutput, DOF};
 use crate::error::ControlError;
 use crate::gain::{prepare_psa, Gains};
 use crate::nominal::NominalModel;
-use crate::settings::{Horizon, Settings};
+use crate::settings::{Horizon, SdreBaseline, Settings};
 
 /// The SDRE tracking controller the paper compares OSMC against:
 ///
@@ -21,10 +21,14 @@ use crate::settings::{Horizon, Settings};
 /// x_tilde`, the error obeys `x_tilde_dot = (A - B R^-1 B^T K) x_tilde` when
 /// `B u_ff = x_des_dot - A(x) x_des`, whose velocity rows give `u_ff` above
 /// (the position rows hold identically).
+///
+/// With [`SdreBaseline::Regulator`] `u_ff` is left out: `u = u_add - R^-1
+/// B^T K x_tilde`, the SDRE regulator on the tracking error.
 #[derive(Debug, Clone)]
 pub struct Sdre {
     nominal: NominalModel,
     gains: Gains,
+    baseline: SdreBaseline,
 }
 
 impl Sdre {
@@ -37,9 +41,14 @@ impl Sdre {
             &settings.load_weights,
             settings.payload_mass,
         )?;
+        nominal.set_load_split(settings.load_split);
         let mut gains = Gains::new(settings.gain, Horizon::Steady, &settings.Q, &settings.R)?;
         prepare_psa(settings, &mut nominal, &mut gains)?;
-        Ok(Sdre { nominal, gains })
+        Ok(Sdre {
+            nominal,
+            gains,
+            baseline: settings.sdre_baseline,
+        })
     }
 
     /// The gain of the latest step.
@@ -106,7 +115,10 @@ impl Sdre {
         let kx_vel: Joints = self.gains.K.fixed_rows::<DOF>(DOF) * x_tilde;
         // B^T K x_tilde = M^-1 (K x_tilde)_vel: also the sliding variable of eq (3).
         let btkx = n.M_inv * kx_vel;
-        let u_ff = n.M * reference.qdd + n.C_v * reference.qd;
+        let u_ff = match self.baseline {
+            SdreBaseline::Full => n.M * reference.qdd + n.C_v * reference.qd,
+            SdreBaseline::Regulator => Joints::zeros(),
+        };
         let u = u_ff - self.nominal.R_inv() * btkx + n.u_add;
         out.s = btkx;
         finish(self.nominal.robot(), state, &u, n, out)

@@ -27,6 +27,20 @@ pub enum GainSource {
     Frozen,
 }
 
+/// The SDRE baseline's control law (the paper does not print it; it calls
+/// it "the usual method SDRE").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SdreBaseline {
+    /// Tracking with the full model feed-forward:
+    /// `u = M q_ddot_des + (C + B_v) q_dot_des - R^-1 B^T K x_tilde + u_add`.
+    #[default]
+    Full,
+    /// The SDRE regulator on the tracking error with the compensation of
+    /// eq (51) only: `u = u_add - R^-1 B^T K x_tilde` (no `M q_ddot_des`,
+    /// no `C q_dot_des` feed-forward).
+    Regulator,
+}
+
 /// The two forms of the PSA.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum PsaForm {
@@ -151,6 +165,10 @@ pub struct Settings {
     /// The payload mass the controller assumes (kg), for the load
     /// feed-forward of eq (51).
     pub payload_mass: f64,
+    /// How the load feed-forward splits the payload between the arms.
+    pub load_split: scout_dyn::LoadSplit,
+    /// SDRE: which baseline law.
+    pub sdre_baseline: SdreBaseline,
 }
 
 impl Default for Settings {
@@ -171,6 +189,8 @@ impl Default for Settings {
             eta: Joints::repeat(0.1),
             uncertainty: UncertaintyBounds::default(),
             payload_mass: 0.0,
+            load_split: scout_dyn::LoadSplit::Optimal,
+            sdre_baseline: SdreBaseline::Full,
         }
     }
 }

@@ -61,7 +61,9 @@ pub use data::Data;
 pub use error::ModelError;
 pub use friction::Friction;
 pub use ik::{Elbow, IkMethod, IkSolution};
-pub use load_distribution::{Balance, LoadDistribution, Payload, Share};
+pub use load_distribution::{
+    centre_on_grip_line, equal_shares, Balance, LoadDistribution, LoadSplit, Payload, Share,
+};
 pub use model::{Body, Chain, JointKind, Robot, GRAVITY};
 pub use scout::{SCOUT_END_EFFECTORS, SCOUT_FRICTION, SCOUT_URDF};
 pub use spatial::Transform;

@@ -90,6 +90,51 @@ pub enum Balance {
     ForceAndMoment,
 }
 
+/// How a payload's wrench is split between the arms' grippers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum LoadSplit {
+    /// The optimal distribution of eqs (43)-(46) ([`LoadDistribution`]),
+    /// balancing force and moment: with a rigid grasp it may add an internal
+    /// force along the line between the grippers, even with no payload.
+    #[default]
+    Optimal,
+    /// Each of the `n` grippers carries `f_e / n` (the textbook halving for two
+    /// arms): no internal force.
+    Equal,
+}
+
+/// The equal split of `wrench`'s force between `shares.len()` grippers: each
+/// gets `f_e / n` and `100 / n` percent.
+pub fn equal_shares(wrench: &Vector6<f64>, shares: &mut [Share]) {
+    let n = shares.len().max(1) as f64;
+    let f = Vector3::new(wrench[0], wrench[1], wrench[2]) / n;
+    for s in shares.iter_mut() {
+        *s = Share {
+            force: f,
+            percent: 100.0 / n,
+        };
+    }
+}
+
+/// The point of the line through the two grippers `a`, `b` closest to
+/// `object`: where a point-mass payload held at two points hangs. Forces at
+/// two points balance the moment of a force through a point of their line
+/// (the moment about the line itself is zero), so [`Balance::ForceAndMoment`]
+/// about this point is always feasible, also when tracking errors move the
+/// grippers off the desired centre's line. `object` when `a == b`.
+pub fn centre_on_grip_line(
+    a: &Vector3<f64>,
+    b: &Vector3<f64>,
+    object: &Vector3<f64>,
+) -> Vector3<f64> {
+    let d = b - a;
+    let dd = d.norm_squared();
+    if dd == 0.0 {
+        return *object;
+    }
+    a + d * ((object - a).dot(&d) / dd)
+}
+
 /// The optimal split of a payload's wrench between the arms, eqs (43)-(46).
 ///
 /// Each arm `i` sees the force `f_e,i` at its end-effector point, and its
@@ -290,6 +335,8 @@ impl LoadDistribution {
                 what: "sum of arm compliances",
             })? * r3;
             Vector6::new(gm.x, gm.y, gm.z, 0.0, 0.0, 0.0)
+        } else if let Some(gm) = two_contact_multiplier(robot, data, object, &s, &rhs)? {
+            gm
         } else {
             // With two point contacts the moment about the line through them
             // cannot be produced: S has rank 5. A pseudo-inverse gives the
@@ -310,6 +357,8 @@ impl LoadDistribution {
         let total = Vector3::new(wrench[0], wrench[1], wrench[2]);
         let total_sq = total.norm_squared();
         let mut balance_error = Vector6::<f64>::zeros();
+        // The size of the terms summed, for the rounding of the balance.
+        let mut magnitude = wrench.norm();
         for (c, chain) in robot.chains.iter().enumerate() {
             let p = robot.ee_pose(data, c)?.translation;
             let r = (p - object).cross_matrix();
@@ -318,7 +367,9 @@ impl LoadDistribution {
             let at_gamma = gamma_f + r.transpose() * gamma_n;
             let f = self.h_inv[c] * (self.g[c] - at_gamma);
             let arm = (p - object).cross(&f);
-            balance_error += Vector6::new(f.x, f.y, f.z, arm.x, arm.y, arm.z);
+            let term = Vector6::new(f.x, f.y, f.z, arm.x, arm.y, arm.z);
+            magnitude += term.norm();
+            balance_error += term;
             shares[c] = Share {
                 force: f,
                 percent: if total_sq > 0.0 {
@@ -337,15 +388,53 @@ impl LoadDistribution {
         balance_error -= wrench;
         // The force balance holds by construction (the 3 x 3 solve above);
         // with the moment the rank-5 pseudo-inverse may leave a part of the
-        // wrench unbalanced, and that is refused.
-        if balance == Balance::ForceAndMoment && balance_error.norm() > 1e-9 * (1.0 + wrench.norm())
-        {
+        // wrench unbalanced, and that is refused (an error above the
+        // rounding of the sum of the grippers' forces and moments).
+        if balance == Balance::ForceAndMoment && balance_error.norm() > 1e-9 * (1.0 + magnitude) {
             return Err(ModelError::Singular {
                 what: "grasp: the point contacts cannot balance the payload's moment about the line through them",
             });
         }
         Ok(())
     }
+}
+
+/// The multiplier of [`Balance::ForceAndMoment`] for two grippers with the
+/// object on the line through them (`None` otherwise: the general
+/// pseudo-inverse then applies). `S = sum_i A_i H_i^-1 A_i^T` then has the
+/// null vector `v = [0; e]`, `e` the line's direction (a moment about the
+/// line moves neither gripper), and `(S + sigma v v^T) gamma = rhs - v (v .
+/// rhs)` with `sigma = trace(S) / 6` gives the minimum-norm solution of `S
+/// gamma = rhs` by one Cholesky factorisation instead of an eigen-
+/// decomposition: `v^T gamma = v^T rhs' = 0` because `v^T S = 0`.
+fn two_contact_multiplier(
+    robot: &Robot,
+    data: &Data,
+    object: &Vector3<f64>,
+    s: &Matrix6<f64>,
+    rhs: &Vector6<f64>,
+) -> Result<Option<Vector6<f64>>, ModelError> {
+    if robot.chains.len() != 2 {
+        return Ok(None);
+    }
+    let a = robot.ee_pose(data, 0)?.translation;
+    let b = robot.ee_pose(data, 1)?.translation;
+    let d = b - a;
+    let len = d.norm();
+    if len == 0.0 {
+        return Ok(None);
+    }
+    let e = d / len;
+    // The object's distance from the line, against the grippers' spacing.
+    let off = (object - a) - e * (object - a).dot(&e);
+    if off.norm() > 1e-12 * len {
+        return Ok(None);
+    }
+    let v = Vector6::new(0.0, 0.0, 0.0, e.x, e.y, e.z);
+    let sigma = s.trace() / 6.0;
+    let m = s + v * v.transpose() * sigma;
+    let r = rhs - v * v.dot(rhs);
+    Ok(m.cholesky().map(|c| c.solve(&r)))
 }
 
 /// Inverse of a symmetric positive definite 3x3 matrix, `None` if it is not

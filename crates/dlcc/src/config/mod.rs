@@ -29,10 +29,11 @@ mod types;
 mod validate;
 
 pub use types::{
-    BoundsConfig, Config, ControlTiming, ControllerChoice, ControllerConfig, DlccConfig,
-    ElbowBranch, GainChoice, HorizonChoice, LineConfig, OutputConfig, PathConfig, PathKind,
-    PayloadConfig, RobotConfig, SimulationConfig, StartFrame, SwitchingChoice, TorqueCriterion,
-    TrialRecording, UncertaintyConfig, WaypointsConfig, ZConfig,
+    Attachment, BoundsConfig, Config, ControlTiming, ControllerChoice, ControllerConfig,
+    Distribution, DlccConfig, ElbowBranch, GainChoice, HorizonChoice, LimitReport, LineConfig,
+    OutputConfig, PathConfig, PathKind, PayloadConfig, RobotConfig, SdreBaselineChoice,
+    SimulationConfig, StartFrame, SwitchingChoice, TorqueCriterion, TrialRecording,
+    UncertaintyConfig, WaypointsConfig, ZConfig,
 };
 
 use crate::error::{DlccError, Result};

@@ -181,6 +181,36 @@ section! {
     }
 }
 
+named_enum! {
+    /// How the grippers hold the payload: the plant's model of the grasp.
+    #[derive(Default)]
+    pub enum Attachment: "attachment" {
+        /// A rigid grasp that transmits any force: the payload's wrench is
+        /// split as `distribution` commands, internal force included.
+        #[default]
+        Rigid = "rigid",
+        /// Each gripper carries half the payload's weight and inertial force,
+        /// whatever the controllers command: no internal force (the textbook
+        /// baseline).
+        Halved = "halved",
+    }
+}
+
+named_enum! {
+    /// How the payload's wrench is split between the arms: the controllers'
+    /// load feed-forward (eq 51) and, with a rigid grasp, the plant's.
+    #[derive(Default)]
+    pub enum Distribution: "load distribution" {
+        /// The optimal distribution of eqs (43)-(46) with the weights
+        /// `controller.qbar_right`, `qbar_left` (eq 44), force and moment
+        /// balanced.
+        #[default]
+        Optimal = "optimal",
+        /// Half to each arm, no internal force.
+        Halved = "halved",
+    }
+}
+
 section! {
     /// `[payload]`: the carried load.
     pub struct PayloadConfig {
@@ -192,6 +222,12 @@ section! {
         /// section 4.2).
         #[serde(deserialize_with = "fixed_len::rows")]
         inertia: [[f64; 3]; 3] = [[0.0; 3]; 3], range RigidBodyInertia;
+        /// How the grippers hold it in the simulated plant; the default is
+        /// the paper's model (eqs 40-46 with a rigid grasp,
+        /// `docs/scenario.md`).
+        attachment: Attachment = Attachment::Rigid;
+        /// How its wrench is split between the arms.
+        distribution: Distribution = Distribution::Optimal;
     }
 }
 
@@ -250,12 +286,28 @@ named_enum! {
     }
 }
 
+named_enum! {
+    /// The SDRE baseline's law (plain data for `osmc::SdreBaseline`).
+    #[derive(Default)]
+    pub enum SdreBaselineChoice: "SDRE baseline" {
+        /// Tracking with the model feed-forward `M q_ddot_des + (C + B_v)
+        /// q_dot_des` and `u_add` of eq (51).
+        #[default]
+        Full = "full",
+        /// The regulator on the tracking error, `u = u_add - R^-1 B^T K
+        /// x_tilde`: only eq (51)'s compensation, no model feed-forward.
+        Regulator = "regulator",
+    }
+}
+
 section! {
     /// `[controller]`: weights and OSMC settings; the defaults are the
     /// paper's (Table IV) where it gives them.
     pub struct ControllerConfig {
         /// Which controllers `cooparm dlcc` compares.
         which: ControllerChoice = ControllerChoice::Both;
+        /// The SDRE baseline's law (`docs/reproduction.md` compares both).
+        sdre: SdreBaselineChoice = SdreBaselineChoice::Full;
         /// Diagonal of R (Table IV).
         r: Vec<f64> = vec![0.01; 6], range List { len: 6, each: Each::Positive };
         /// Diagonal of Q (Table IV).
@@ -395,6 +447,20 @@ named_enum! {
     }
 }
 
+named_enum! {
+    /// Which physical limits the DLCC table shows.
+    #[derive(Default)]
+    pub enum LimitReport: "limit report" {
+        /// The plant's own (its attachment and distribution).
+        #[default]
+        Plant = "plant",
+        /// Also the limit with the equal split and, for a rigid grasp, with
+        /// the internal force chosen at each instant to fit the motors (the
+        /// upper bound over every split).
+        All = "all",
+    }
+}
+
 section! {
     /// `[dlcc]`: the search of Fig. 8.
     pub struct DlccConfig {
@@ -416,6 +482,8 @@ section! {
         start_payload: f64 = 0.0, range NonNegative;
         /// Largest payload tried (kg); reaching it ends the search.
         max_payload: f64 = 3.0, range Positive;
+        /// Which physical limits `cooparm dlcc` prints.
+        limits: LimitReport = LimitReport::Plant;
     }
 }
 
