@@ -13,7 +13,7 @@
 //! | `end_effector` | `cooparm.EndEffectors` | per arm: position, desired position, error vector, E(t) of eq (59) |
 //! | `torque` | `cooparm.Torques` | applied, unclipped, limits of eq (52) at the current speed, clipped flags |
 //! | `sliding_surface` | `cooparm.SlidingSurface` | s of eq (3) and its norm |
-//! | `load_share` | `cooparm.LoadShares` | per arm: share in percent and force (eqs 43-46) |
+//! | `load_share` | `cooparm.LoadShares` | per arm: share in percent and force (eqs 43-46); the internal force along the grippers' line |
 //! | `/dlcc/trials` | `cooparm.DlccTrial` | one message per DLCC trial |
 //! | `/robot_description` | `std_msgs/String` | the URDF once at t = 0 (Foxglove's URDF layer reads this topic) |
 //!
@@ -41,7 +41,7 @@ use serde_json::{json, Value};
 
 use crate::error::{DlccError, Result};
 use crate::output_file::{Input, OutputFile};
-use crate::record::{StepRecord, TrialRecord};
+use crate::record::{ArmRecord, StepRecord, TrialRecord};
 
 /// The schema name Foxglove recognises for joint states.
 pub const JOINT_STATES_SCHEMA: &str = "foxglove.JointStates";
@@ -306,6 +306,7 @@ impl McapRecorder {
                 json!({ "percent": num(a.load_share), "force": v3(&a.load_force) }),
             );
         }
+        shares.insert("internal_force".into(), num(internal_force(&r.arms)));
         ee.insert("max_error_norm".into(), num(r.max_error()));
         self.publish(
             &format!("{prefix}/end_effector"),
@@ -536,7 +537,14 @@ pub fn schema(name: &str) -> Value {
             object(
                 "cooparm.LoadShares",
                 "Load distribution, eqs (43)-(46)",
-                json!({ "timestamp": ts, "right": arm, "left": arm }),
+                json!({
+                    "timestamp": ts,
+                    "right": arm,
+                    "left": arm,
+                    "internal_force": number(
+                        "internal force along the line from the right to the left gripper, N (> 0: the arms pull the payload apart)"
+                    )
+                }),
             )
         }
         "cooparm.DlccTrial" => {
@@ -568,6 +576,19 @@ pub fn schema(name: &str) -> Value {
         ),
         _ => json!({ "type": "object" }),
     }
+}
+
+/// The internal force of a two-gripper grasp: half the difference of the
+/// forces the payload exerts on the grippers along the unit vector `e` from
+/// the right to the left gripper, `(f_R - f_L) . e / 2` (N; > 0 when the arms
+/// pull the payload apart). Zero for coincident grippers.
+pub fn internal_force(arms: &[ArmRecord; ARMS]) -> f64 {
+    let d = arms[1].position - arms[0].position;
+    let len = d.norm();
+    if len == 0.0 {
+        return 0.0;
+    }
+    (arms[0].load_force - arms[1].load_force).dot(&d) / (2.0 * len)
 }
 
 #[cfg(test)]
