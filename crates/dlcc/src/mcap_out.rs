@@ -594,7 +594,7 @@ pub fn internal_force(arms: &[ArmRecord; ARMS]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::record::{ArmRecord, BindingLimit};
+    use crate::record::BindingLimit;
     use std::collections::HashMap;
 
     fn step(t: f64) -> StepRecord {
@@ -710,5 +710,26 @@ mod tests {
         drop(rec);
         assert!(McapRecorder::create(dir().join("no/such/dir/x.mcap"), vec![]).is_err());
         assert!(McapRecorder::create(dir(), vec![]).is_err());
+    }
+
+    /// Two grippers 0.3 m apart, tilted: each pulled 2 N toward the other
+    /// along their line (the arms pull the payload apart) on top of the same
+    /// weight share: an internal force of +2 N; pushed, -2 N.
+    #[test]
+    fn internal_force_is_the_pull_along_the_grip_line() {
+        let e = Vector3::new(0.0, 0.8, 0.6);
+        let weight = Vector3::new(0.3, 0.0, -4.0);
+        let arm = |p: Vector3<f64>, f: Vector3<f64>| ArmRecord {
+            position: p,
+            load_force: f,
+            ..ArmRecord::default()
+        };
+        let a = Vector3::new(0.1, -0.1, 0.2);
+        let b = a + e * 0.3;
+        let pulled = [arm(a, weight + e * 2.0), arm(b, weight - e * 2.0)];
+        assert!((internal_force(&pulled) - 2.0).abs() < 1e-12);
+        let pushed = [arm(a, weight - e * 2.0), arm(b, weight + e * 2.0)];
+        assert!((internal_force(&pushed) + 2.0).abs() < 1e-12);
+        assert_eq!(internal_force(&[arm(a, weight), arm(a, weight)]), 0.0);
     }
 }
