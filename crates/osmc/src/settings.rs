@@ -165,7 +165,11 @@ pub struct Settings {
     /// The payload mass the controller assumes (kg), for the load
     /// feed-forward of eq (51).
     pub payload_mass: f64,
-    /// How the load feed-forward splits the payload between the arms.
+    /// How the load feed-forward splits the payload between the arms. The
+    /// default, the equal split, commands no force without a payload (arms
+    /// that hold nothing, or hold it by ropes); the optimal split of eqs
+    /// (43)-(46) needs a rigid grasp, which transmits its internal force even
+    /// at zero mass (the configuration's default, `[payload] distribution`).
     pub load_split: scout_dyn::LoadSplit,
     /// SDRE: which baseline law.
     pub sdre_baseline: SdreBaseline,
@@ -189,7 +193,7 @@ impl Default for Settings {
             eta: Joints::repeat(0.1),
             uncertainty: UncertaintyBounds::default(),
             payload_mass: 0.0,
-            load_split: scout_dyn::LoadSplit::Optimal,
+            load_split: scout_dyn::LoadSplit::Equal,
             sdre_baseline: SdreBaseline::Full,
         }
     }

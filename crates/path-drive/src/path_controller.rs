@@ -104,6 +104,10 @@ impl PathController {
             payload_mass: options.payload,
             ..scenario.settings.clone()
         };
+        if options.payload == 0.0 {
+            // Grippers that hold nothing transmit no internal force.
+            settings.load_split = scout_dyn::LoadSplit::Equal;
+        }
         let mut lambda = None;
         let mut r_scale = None;
         if let Switching::BoundaryLayer { lambda: l } = settings.switching {

@@ -59,6 +59,7 @@ pub fn state_and_reference(t: f64) -> (State, Reference) {
 pub fn control_step_cases() -> Vec<(&'static str, &'static str, Box<dyn Controller>)> {
     let base = Settings {
         payload_mass: 0.5,
+        load_split: scout_dyn::LoadSplit::Optimal,
         ..Settings::default()
     };
     let series = GainSource::Psa {

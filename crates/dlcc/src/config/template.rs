@@ -441,6 +441,6 @@ mod tests {
                 "{key}: {msg}"
             );
         }
-        assert_eq!(lists, 11);
+        assert_eq!(lists, 15);
     }
 }
