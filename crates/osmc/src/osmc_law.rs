@@ -61,6 +61,7 @@ impl Osmc {
             &settings.load_weights,
             settings.payload_mass,
         )?;
+        nominal.set_load_split(settings.load_split);
         let mut gains = Gains::new(
             settings.gain,
             settings.horizon,

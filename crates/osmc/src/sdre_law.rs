@@ -7,7 +7,7 @@ use crate::controller::{Controller, Joints, Reference, State, StepOutput, DOF};
 use crate::error::ControlError;
 use crate::gain::{prepare_psa, Gains};
 use crate::nominal::NominalModel;
-use crate::settings::{Horizon, Settings};
+use crate::settings::{Horizon, SdreBaseline, Settings};
 
 /// The SDRE tracking controller the paper compares OSMC against:
 ///
@@ -25,10 +25,13 @@ use crate::settings::{Horizon, Settings};
 /// With the discrete-time design ([`crate::Design::Discrete`]) the feedback
 /// is the DARE gain of the pair discretised over the control period,
 /// `u = u_ff - K_d x_tilde + u_add`.
+/// With [`SdreBaseline::Regulator`] `u_ff` is left out: `u = u_add - R^-1
+/// B^T K x_tilde`, the SDRE regulator on the tracking error.
 #[derive(Debug, Clone)]
 pub struct Sdre {
     nominal: NominalModel,
     gains: Gains,
+    baseline: SdreBaseline,
 }
 
 impl Sdre {
@@ -41,6 +44,7 @@ impl Sdre {
             &settings.load_weights,
             settings.payload_mass,
         )?;
+        nominal.set_load_split(settings.load_split);
         let mut gains = Gains::new(
             settings.gain,
             Horizon::Steady,
@@ -49,7 +53,11 @@ impl Sdre {
             &settings.R,
         )?;
         prepare_psa(settings, &mut nominal, &mut gains)?;
-        Ok(Sdre { nominal, gains })
+        Ok(Sdre {
+            nominal,
+            gains,
+            baseline: settings.sdre_baseline,
+        })
     }
 
     /// The gain of the latest step.
@@ -122,7 +130,10 @@ impl Sdre {
         let kx_vel: Joints = self.gains.K.fixed_rows::<DOF>(DOF) * x_tilde;
         // B^T K x_tilde = M^-1 (K x_tilde)_vel: also the sliding variable of eq (3).
         let btkx = n.M_inv * kx_vel;
-        let u_ff = n.M * reference.qdd + n.C_v * reference.qd;
+        let u_ff = match self.baseline {
+            SdreBaseline::Full => n.M * reference.qdd + n.C_v * reference.qd,
+            SdreBaseline::Regulator => Joints::zeros(),
+        };
         let u = if self.gains.is_discrete() {
             u_ff - self.gains.feedback * x_tilde + n.u_add
         } else {
