@@ -31,9 +31,9 @@ mod validate;
 pub use types::{
     Attachment, BoundsConfig, Config, ControlTiming, ControllerChoice, ControllerConfig,
     DesignChoice, Distribution, DlccConfig, ElbowBranch, GainChoice, HorizonChoice, LimitReport,
-    LineConfig, OutputConfig, PathConfig, PathKind, PayloadConfig, RobotConfig,
-    SdreBaselineChoice, SimulationConfig, StartFrame, SwitchingChoice, TorqueCriterion,
-    TrialRecording, UncertaintyConfig, WaypointsConfig, ZConfig,
+    LineConfig, OutputConfig, PathConfig, PathKind, PayloadConfig, RobotConfig, SdreBaselineChoice,
+    SimulationConfig, StartFrame, SwitchingChoice, TorqueCriterion, TrialRecording,
+    UncertaintyConfig, WaypointsConfig, ZConfig,
 };
 
 use crate::error::{DlccError, Result};
