@@ -104,9 +104,16 @@ fn discrete_design_is_stable_under_a_hold_where_the_continuous_one_is_not() {
     use dlcc::config::DesignChoice;
     for rate in [200.0, 1000.0] {
         let timing = Timing::Sampled { rate };
+        // The continuous design as a DLCC trial, stopped where it leaves
+        // the tolerance (run on, the unstable loop throws the arms into
+        // postures where the rigid grasp cannot be balanced at all).
         let cont = nominal_sampled(rate, DesignChoice::Continuous);
-        let e = max_error(&cont, ControllerKind::Sdre, timing, 0.0);
+        let o = cont
+            .trial(ControllerKind::Sdre, timing, 0.0)
+            .expect("trial");
+        let e = o.max_error.iter().copied().fold(0.0, f64::max);
         println!("{rate} Hz continuous design sdre: max E {e:.3e} m");
+        assert!(o.failure.is_some(), "{rate} Hz continuous design passed");
         assert!(e > 0.01, "{rate} Hz continuous design: max E {e} m");
         let disc = nominal_sampled(rate, DesignChoice::Discrete);
         for kind in [ControllerKind::Sdre, ControllerKind::Osmc] {

@@ -396,9 +396,12 @@ impl LoadDistribution {
         balance_error -= wrench;
         // The force balance holds by construction (the 3 x 3 solve above);
         // with the moment the rank-5 pseudo-inverse may leave a part of the
-        // wrench unbalanced, and that is refused (an error above the
-        // rounding of the sum of the grippers' forces and moments).
-        if balance == Balance::ForceAndMoment && balance_error.norm() > 1e-9 * (1.0 + magnitude) {
+        // wrench unbalanced, and that is refused: an error above 1e-6 of the
+        // sum of the grippers' forces and moments. Rounding stays below that
+        // even in a poorly conditioned posture (2e-9 of it seen where an
+        // unstable loop had thrown the arms far off the path), and an
+        // unbalanced moment is of the order of the wrench itself.
+        if balance == Balance::ForceAndMoment && balance_error.norm() > 1e-6 * (1.0 + magnitude) {
             return Err(ModelError::Singular {
                 what: "grasp: the point contacts cannot balance the payload's moment about the line through them",
             });
