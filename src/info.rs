@@ -6,20 +6,6 @@ use std::path::Path;
 use anyhow::Context;
 use scout_dyn::{JointKind, JointLock, Robot, UrdfOptions};
 
-/// A `--lock` argument: `joint` (0 clamped into its limits) or `joint=value`.
-pub fn parse_lock(arg: &str) -> Result<(String, Option<f64>), String> {
-    match arg.split_once('=') {
-        None if !arg.is_empty() => Ok((arg.to_string(), None)),
-        Some((joint, value)) if !joint.is_empty() => {
-            let v: f64 = value.trim().parse().map_err(|_| {
-                format!("'{value}' is not a number: give --lock JOINT or --lock JOINT=VALUE")
-            })?;
-            Ok((joint.to_string(), Some(v)))
-        }
-        _ => Err("give --lock JOINT or --lock JOINT=VALUE".into()),
-    }
-}
-
 /// Loads the model (the embedded Scout, or `urdf` with end effectors `ee`
 /// and the joints in `locks` held fixed) and prints its description.
 pub fn run(
@@ -38,6 +24,7 @@ pub fn run(
             dlcc::config::RobotConfig {
                 urdf: None,
                 end_effectors: ee.to_vec(),
+                ..Default::default()
             }
             .load()
             .context("loading the embedded Scout with --ee")?
@@ -190,19 +177,6 @@ mod tests {
         assert!(text.contains("0.2310") && text.contains("0.550") && text.contains("5.850"));
         assert!(text.contains("2 chains, 6 joints"));
         assert!(!text.contains("locked joints"));
-    }
-
-    #[test]
-    fn lock_arguments_parse_and_bad_ones_are_refused() {
-        assert_eq!(parse_lock("head_pan"), Ok(("head_pan".into(), None)));
-        assert_eq!(
-            parse_lock("head_pan=0.25"),
-            Ok(("head_pan".into(), Some(0.25)))
-        );
-        assert!(parse_lock("head_pan=up")
-            .expect_err("not a number")
-            .contains("'up'"));
-        assert!(parse_lock("=1").is_err() && parse_lock("").is_err());
     }
 
     #[test]

@@ -54,7 +54,7 @@ enum Command {
         /// A joint to hold fixed, `JOINT` (at 0 clamped into its limits) or
         /// `JOINT=VALUE` (rad or m); repeatable. Joints on no chain to an end
         /// effector are locked anyway.
-        #[arg(long = "lock", value_parser = info::parse_lock)]
+        #[arg(long = "lock", value_parser = dlcc::config::parse_lock)]
         locks: Vec<(String, Option<f64>)>,
     },
     /// One closed-loop simulation along the configured path; prints a summary

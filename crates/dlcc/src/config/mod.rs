@@ -22,6 +22,7 @@
 //! onto `osmc::Settings`.
 
 mod build;
+pub use build::parse_lock;
 pub mod range;
 pub mod schema;
 mod template;

@@ -142,6 +142,7 @@ mod tests {
     fn every_key_set() -> Config {
         let mut c = Config::default();
         c.robot.urdf = Some("robots/a \"quoted\" name.urdf".into());
+        c.robot.lock = vec!["head_pan".into(), "head_tilt=0.25".into()];
         c.controller.final_time = Some(5.0);
         c
     }

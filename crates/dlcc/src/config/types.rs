@@ -51,6 +51,11 @@ section! {
         /// the Scout's.
         end_effectors: Vec<String> = SCOUT_END_EFFECTORS.iter().map(|s| s.to_string()).collect(),
             range Names { len: 2, what: "link names (right, left)" };
+        /// Joints held fixed and merged into their parent link, as `cooparm
+        /// info --lock`: `"joint"` holds it at 0 clamped into its limits,
+        /// `"joint=position"` at that position (rad or m). Joints on no chain
+        /// to an end effector are held fixed anyway (docs/robots.md).
+        lock: Vec<String> = Vec::new();
     }
 }
 
