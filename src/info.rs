@@ -4,48 +4,25 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use anyhow::Context;
-use scout_dyn::{JointKind, JointLock, Robot, UrdfOptions};
+use scout_dyn::{JointKind, Robot};
 
-/// Loads the model (the embedded Scout, or `urdf` with end effectors `ee`
-/// and the joints in `locks` held fixed) and prints its description.
-pub fn run(
-    urdf: Option<&Path>,
-    ee: &[String],
-    locks: &[(String, Option<f64>)],
-) -> anyhow::Result<()> {
-    if urdf.is_none() && !locks.is_empty() {
-        anyhow::bail!("--lock needs --urdf: the embedded Scout has no joint to lock");
-    }
-    let robot = match urdf {
-        None if ee.is_empty() => Robot::scout(),
-        // The embedded Scout with other end-effector links (as the
-        // configuration's `[robot] end_effectors` without `urdf`).
-        None => {
-            dlcc::config::RobotConfig {
-                urdf: None,
-                end_effectors: ee.to_vec(),
-                ..Default::default()
-            }
-            .load()
-            .context("loading the embedded Scout with --ee")?
-            .0
-        }
-        Some(path) => {
-            let ee: Vec<&str> = ee.iter().map(String::as_str).collect();
-            let locked: Vec<JointLock> = locks
-                .iter()
-                .map(|(joint, value)| JointLock {
-                    joint,
-                    value: *value,
-                })
-                .collect();
-            let options = UrdfOptions {
-                end_effectors: &ee,
-                locked: &locked,
-            };
-            Robot::from_urdf_file_with(path, &options)
-                .with_context(|| format!("loading {}", path.display()))?
-        }
+/// Loads the model as the configuration's `[robot]` section does (the
+/// embedded Scout, or `urdf`, with end effectors `ee`, default every leaf
+/// link, and the joints of `locks`, `JOINT` or `JOINT=POSITION`, held
+/// fixed) and prints its description.
+pub fn run(urdf: Option<&Path>, ee: &[String], locks: &[String]) -> anyhow::Result<()> {
+    let robot = if urdf.is_none() && ee.is_empty() && locks.is_empty() {
+        Robot::scout()
+    } else {
+        let section = dlcc::config::RobotConfig {
+            urdf: urdf.map(|p| p.to_string_lossy().into_owned()),
+            end_effectors: ee.to_vec(),
+            lock: locks.to_vec(),
+        };
+        let what = urdf.map_or("the embedded Scout".to_string(), |p| {
+            p.display().to_string()
+        });
+        section.load().with_context(|| format!("loading {what}"))?.0
     };
     say!("{}", describe(&robot).trim_end());
     Ok(())
@@ -183,20 +160,14 @@ mod tests {
     fn urdf_description_lists_locked_joints_and_why() {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("crates/scout-dyn/tests/data/torso_tree.urdf");
-        let options = UrdfOptions {
-            end_effectors: &["l_tool", "r_tool"],
-            locked: &[
-                JointLock {
-                    joint: "base_float",
-                    value: None,
-                },
-                JointLock {
-                    joint: "head_pan",
-                    value: Some(0.4),
-                },
-            ],
+        // As `cooparm info --urdf ... --ee l_tool,r_tool --lock base_float
+        // --lock head_pan=0.4` loads it.
+        let section = dlcc::config::RobotConfig {
+            urdf: Some(path.to_string_lossy().into_owned()),
+            end_effectors: vec!["l_tool".into(), "r_tool".into()],
+            lock: vec!["base_float".into(), "head_pan=0.4".into()],
         };
-        let text = describe(&Robot::from_urdf_file_with(&path, &options).expect("loads"));
+        let text = describe(&section.load().expect("loads").0);
         assert!(text.contains("share joints"), "{text}");
         for (joint, why) in [
             ("base_float", "named by the user"),

@@ -54,8 +54,8 @@ enum Command {
         /// A joint to hold fixed, `JOINT` (at 0 clamped into its limits) or
         /// `JOINT=VALUE` (rad or m); repeatable. Joints on no chain to an end
         /// effector are locked anyway.
-        #[arg(long = "lock", value_parser = dlcc::config::parse_lock)]
-        locks: Vec<(String, Option<f64>)>,
+        #[arg(long = "lock", value_parser = lock_arg)]
+        locks: Vec<String>,
     },
     /// One closed-loop simulation along the configured path; prints a summary
     /// and records every step to MCAP.
@@ -138,6 +138,12 @@ enum Command {
     },
     /// List the serial ports with their USB VID:PID.
     Ports,
+}
+
+/// A `--lock` argument, checked by the configuration's rule for `[robot]
+/// lock` and kept as written.
+fn lock_arg(arg: &str) -> Result<String, String> {
+    dlcc::config::parse_lock(arg).map(|_| arg.to_string())
 }
 
 fn main() -> ExitCode {
