@@ -171,8 +171,11 @@ def run_both(config, payload, attachment):
 
 def test_closed_loop_without_payload_tracks_like_cooparms_plant():
     """OSMC at 1 kHz on the Z path: the largest end-effector error in MuJoCo
-    within 10 % (or 0.1 mm) of cooparm's sampled plant."""
-    ours, theirs = run_both(None, 0.0, "none")
+    within 10 % (or 0.1 mm) of cooparm's sampled plant. Nothing is held: the
+    split of a zero wrench is the halved one (no internal force), since the
+    eq-46 optimum commands an internal force even on a massless rigid
+    payload, which MuJoCo's free grippers would take as a disturbance."""
+    ours, theirs = run_both({"payload": {"distribution": "halved"}}, 0.0, "none")
     assert theirs["failure"] is None
     assert len(theirs["t"]) == len(ours["t"])
     a, b = max(ours["max_error"]), max(theirs["max_error"])

@@ -82,7 +82,7 @@ struct Run {
 }
 
 /// Runs of [`run`] allowed for one clean one.
-const RUNS: usize = 3;
+const RUNS: usize = 5;
 
 /// [`run`] until the machine keeps the loop in real time, at most [`RUNS`]
 /// times.

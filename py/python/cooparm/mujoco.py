@@ -78,6 +78,8 @@ ATTACHMENTS = ("rigid", "ropes", "none")
 FRICTION_MODELS = ("native", "eq41")
 #: Radius (m) of the uniform sphere whose inertia a point load gets.
 POINT_LOAD_RADIUS = 0.01
+# The mass (kg) of the rigidly held payload body at a payload of 0 kg.
+MASSLESS_PAYLOAD = 1e-6
 #: Length of each rope of ``attachment="ropes"`` (m).
 DEFAULT_ROPE_LENGTH = 0.2
 
@@ -190,9 +192,13 @@ class Plant:
         self._grips = grips
         self.rope_length = float(rope_length)
         self._payload_start = np.asarray(ref0["object_position"], dtype=float).copy()
-        self._has_payload = self.attachment != "none" and self.payload_mass > 0.0
+        # A rigid grasp closes the chain even with nothing to carry: cooparm's
+        # rigid plant transmits the commanded internal force at 0 kg too, so
+        # the payload body stays, with a mass too small to matter.
+        self._has_payload = self.attachment == "rigid" or (
+            self.attachment == "ropes" and self.payload_mass > 0.0)
         if self._has_payload:
-            m = self.payload_mass
+            m = max(self.payload_mass, MASSLESS_PAYLOAD)
             inertia = np.asarray(cfg["payload"]["inertia"], dtype=float)
             if not np.any(inertia):
                 inertia = np.eye(3) * 0.4 * m * POINT_LOAD_RADIUS ** 2
