@@ -1,7 +1,7 @@
 """Pinocchio's M + C + G + end-effector Jacobians on the Panda and Baxter URDFs,
 to set beside cooparm's criterion bench ``robots/panda_mcgj`` and
-``robots/baxter_mcgj`` (benches/dynamics.rs) run on the same machine in the same
-session:
+``robots/baxter_mcgj`` (benches/dynamics.rs) run on the same machine one right after
+the other:
 
     cargo bench --bench dynamics -- robots/
     python py/bench/bench_robots.py
