@@ -1,24 +1,48 @@
 """The notebook runs top to bottom (nbclient), so it cannot rot.
 
 With COOPARM_NOTEBOOK_CONFIG set (scripts/test-python.sh points it at
-py/notebooks/quick.toml) the DLCC search is coarser; otherwise it is the
-paper's scenario (about a minute)."""
+py/notebooks/quick.toml) the DLCC searches are coarser; otherwise they are
+the paper's scenario (a few minutes). The notebook is executed in memory with
+run_notebook.py's own ``execute`` and ``figures``; only that script's
+``main`` writes the notebook file and docs/figures, and this test checks that
+executing the notebook writes neither."""
 
+import hashlib
+import importlib.util
 from pathlib import Path
 
 import pytest
 
-NOTEBOOK = Path(__file__).resolve().parents[1] / "notebooks" / "reproduce_paper.ipynb"
+NOTEBOOKS = Path(__file__).resolve().parents[1] / "notebooks"
+ROOT = NOTEBOOKS.parents[1]
+
+
+def _runner():
+    spec = importlib.util.spec_from_file_location("run_notebook", NOTEBOOKS / "run_notebook.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def _digests():
+    files = [NOTEBOOKS / "reproduce_paper.ipynb", *sorted((ROOT / "docs" / "figures").glob("*"))]
+    return {f.name: hashlib.sha256(f.read_bytes()).hexdigest() for f in files}
 
 
 def test_reproduce_paper_notebook_runs():
-    nbformat = pytest.importorskip("nbformat")
-    nbclient = pytest.importorskip("nbclient")
-    nb = nbformat.read(NOTEBOOK, as_version=4)
-    client = nbclient.NotebookClient(nb, timeout=600, kernel_name="python3",
-                                     resources={"metadata": {"path": str(NOTEBOOK.parent)}})
-    client.execute()
+    pytest.importorskip("nbformat")
+    pytest.importorskip("nbclient")
+    pytest.importorskip("matplotlib")
+    runner = _runner()
+    before = _digests()
+    nb = runner.execute(runner.NOTEBOOK)
     outputs = [o for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", [])]
-    assert not [o for o in outputs if o.get("output_type") == "error"]
-    images = [o for o in outputs if "image/png" in o.get("data", {})]
-    assert len(images) >= 4  # Fig. 2a, 3/9a, 4/9b, 10
+    errors = [o for o in outputs if o.get("output_type") == "error"]
+    assert not errors, errors
+    # Every cell that names a figure drew exactly one, and they cover the
+    # paper's Figs. 3, 4, 9 and 10 and the attachment / distribution / SDRE bars.
+    pngs = runner.figures(nb)
+    assert {"fig03_torques.png", "fig04_errors.png", "fig09_dlcc_trials.png",
+            "fig10_dlcc.png", "dlcc_variants.png"} <= set(pngs)
+    assert all(data.startswith(b"\x89PNG") for data in pngs.values())
+    assert _digests() == before
