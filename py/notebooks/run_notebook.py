@@ -35,13 +35,16 @@ def execute(path: Path) -> nbformat.NotebookNode:
 
 
 def figures(nb: nbformat.NotebookNode) -> dict:
-    """``{file name: PNG bytes}`` of the cells that name a figure; a named
-    cell without exactly one PNG output is an error."""
+    """``{file name: PNG bytes}`` of the cells that name a figure; a name
+    that is not a plain ``.png`` file name, or a named cell without exactly
+    one PNG output, is an error."""
     out = {}
     for cell in nb.cells:
         name = cell.get("metadata", {}).get("figure")
         if name is None:
             continue
+        if Path(name).name != name or not name.endswith(".png"):
+            raise RuntimeError(f"figure name {name!r}: expected a file name ending in .png")
         pngs = [o["data"]["image/png"] for o in cell.get("outputs", [])
                 if "image/png" in o.get("data", {})]
         if len(pngs) != 1:

@@ -7,6 +7,7 @@ run_notebook.py's own ``execute`` and ``figures``; only that script's
 ``main`` writes the notebook file and docs/figures, and this test checks that
 executing the notebook writes neither."""
 
+import base64
 import hashlib
 import importlib.util
 from pathlib import Path
@@ -46,3 +47,26 @@ def test_reproduce_paper_notebook_runs():
             "fig10_dlcc.png", "dlcc_variants.png"} <= set(pngs)
     assert all(data.startswith(b"\x89PNG") for data in pngs.values())
     assert _digests() == before
+
+
+def test_figures_are_taken_only_from_cells_that_draw_exactly_one():
+    pytest.importorskip("nbformat")
+    pytest.importorskip("nbclient")
+    from nbformat.v4 import new_code_cell, new_notebook, new_output
+
+    runner = _runner()
+    png = b"\x89PNG\r\n\x1a\n"
+
+    def notebook(name, images):
+        cell = new_code_cell("", metadata={"figure": name})
+        cell.outputs = [new_output("display_data", data={"image/png": base64.b64encode(png).decode()})
+                        for _ in range(images)]
+        return new_notebook(cells=[cell, new_code_cell("")])
+
+    assert runner.figures(notebook("a.png", 1)) == {"a.png": png}
+    for images in (0, 2):
+        with pytest.raises(RuntimeError, match=f"drew {images} PNG images"):
+            runner.figures(notebook("a.png", images))
+    for name in ("../a.png", "a.svg"):
+        with pytest.raises(RuntimeError, match="expected a file name"):
+            runner.figures(notebook(name, 1))
