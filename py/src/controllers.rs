@@ -6,6 +6,7 @@
 
 use ::dlcc::scenario::{ControllerKind, Scenario};
 use ::dlcc::stepper::Stepper;
+use ::dlcc::trial::TrialSample;
 use numpy::ndarray::{Array1, Array2};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
 use osmc::{Horizon, Joints, State, StepOutput, ARMS, DOF};
@@ -261,6 +262,22 @@ pub(crate) struct StepResult {
     ee_desired: [[f64; 3]; ARMS],
     gain_source: &'static str,
     horizon: &'static str,
+}
+
+impl StepResult {
+    /// What the trial predicate sees of this step, its command held for
+    /// `dt` (s), with the arms' errors `error_norm` (m).
+    pub(crate) fn trial_sample(&self, dt: f64, error_norm: [f64; ARMS]) -> TrialSample {
+        TrialSample {
+            t: self.t,
+            dt,
+            error_norm,
+            clipped: self.out.clipped,
+            torque_unclipped: self.out.torque_unclipped,
+            torque_min: self.torque_min,
+            torque_max: self.torque_max,
+        }
+    }
 }
 
 #[pymethods]

@@ -16,6 +16,7 @@ mod model;
 mod recording;
 mod sim;
 mod solvers;
+mod trial;
 
 use pyo3::prelude::*;
 
@@ -55,6 +56,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<controllers::Osmc>()?;
     m.add_class::<controllers::Sdre>()?;
     m.add_class::<controllers::StepResult>()?;
+    m.add_class::<trial::TrialMonitor>()?;
     m.add_class::<load::Payload>()?;
     m.add_class::<load::LoadDistribution>()?;
     m.add_function(wrap_pyfunction!(sim::default_config_json, m)?)?;

@@ -126,7 +126,7 @@ fn records<'py>(py: Python<'py>, r: &[StepRecord], d: &Bound<'py, PyDict>) -> Py
     Ok(())
 }
 
-fn failure<'py>(
+pub(crate) fn failure<'py>(
     py: Python<'py>,
     f: &Option<::dlcc::simulate::Failure>,
 ) -> PyResult<Option<Bound<'py, PyDict>>> {

@@ -212,6 +212,20 @@ def test_rigid_half_kilo_error_traces_agree():
     assert abs(mean_z - weight) < 0.1 * weight
 
 
+def test_rigid_half_kilo_halved_split_error_traces_agree():
+    """0.5 kg held rigidly, the payload's wrench halved between the arms
+    (no internal force commanded or imposed): E(t) of both plants agree
+    within 20 % of cooparm's largest at every control instant. With the
+    eq-46 split they do not (docs/reproduction.md): cooparm's plant imposes
+    its internal force, computed on the heavier plant, on two free arms,
+    which MuJoCo's closed chain absorbs."""
+    ours, theirs = run_both({"payload": {"distribution": "halved"}}, 0.5, "rigid")
+    assert theirs["failure"] is None
+    scale = max(ours["max_error"])
+    diff = np.abs(ours["ee_error_norm"] - theirs["ee_error_norm"]).max()
+    assert diff <= 0.2 * scale, (diff, scale)
+
+
 def test_recording_has_cooparms_channels_and_the_plants(tmp_path):
     spec = importlib.util.spec_from_file_location("check_mcap", ROOT / "scripts" / "check_mcap.py")
     checker = importlib.util.module_from_spec(spec)
@@ -261,3 +275,95 @@ def test_ropes_closed_loop_runs_away_and_stop_ends_the_run():
     assert np.abs(run["q"][-1, base] - run["q_des"][-1, base]).max() > 0.02
     with pytest.raises(cooparm.SimulationError):
         cm.simulate(None, controller="osmc", payload=0.5, attachment="ropes")
+
+
+def trace(errors, masks):
+    """A hand-made trace at 1 kHz: E(t) per arm (N, 2), the clipping masks
+    (N,) as (N, 6) booleans, torques 2 + j N m commanded against the
+    envelope [-1, 1] N m."""
+    n = len(errors)
+    clipped = np.array([[bool(m & (1 << j)) for j in range(6)] for m in masks])
+    return dict(t=np.arange(n) * 1e-3, ee_error_norm=np.asarray(errors, dtype=float),
+                clipped=clipped, torque_unclipped=np.tile(2.0 + np.arange(6.0), (n, 1)),
+                torque_min=-np.ones((n, 6)), torque_max=np.ones((n, 6)))
+
+
+def monitor(criterion, max_saturation_time=0.05):
+    return cooparm.TrialMonitor({"dlcc": {"error_tolerance": 0.01, "torque_criterion": criterion,
+                                          "max_saturation_time": max_saturation_time}})
+
+
+def test_trial_monitor_fails_each_criterion_where_it_should():
+    """Hand-made traces that each fail exactly one rule, the expected row
+    worked out by hand: E(t) above 1 cm (at exactly 1 cm it passes), the
+    same while clipped (bound by the torque), any clipping under
+    ``envelope``, more than 2.5 ms clipped under ``saturation_time``."""
+    names = cooparm.Robot.scout().joint_names
+    ees = cooparm.Robot.scout().end_effectors
+    error = trace([[0, 0.005], [0, 0.01], [0.001, 0.009], [0.002, 0.0101]], [0, 0, 0, 0])
+    for criterion in ("clip", "envelope", "saturation_time"):
+        f = monitor(criterion).judge(**error)
+        assert (f["index"], f["binding"], f["place"]) == (3, "error_tolerance", ees[1]), f
+        assert f["t"] == pytest.approx(3e-3)
+        assert f["message"].startswith("E = 10.10 mm > 10.00 mm"), f
+    clipped = trace([[0, 0], [0, 0], [0.02, 0]], [0b10, 0, 0b100])
+    f = monitor("clip").judge(**clipped)
+    assert (f["index"], f["binding"], f["place"]) == (2, "torque", ees[0]), f
+    assert f["message"].endswith(f"while {names[2]} clipped"), f
+    torque = trace([[0, 0]] * 5, [0, 0b1000, 0b1000, 0, 0b100])
+    assert monitor("clip").judge(**torque) is None
+    f = monitor("envelope").judge(**torque)
+    assert (f["index"], f["binding"], f["place"]) == (1, "torque", names[3]), f
+    assert "commanded torque 5.000 N m" in f["message"], f
+    f = monitor("saturation_time", 2.5e-3).judge(**torque)
+    assert (f["index"], f["place"]) == (4, names[2]), f
+    assert monitor("saturation_time", 3.5e-3).judge(**torque) is None
+
+
+def test_trial_monitor_bad_arguments():
+    m = monitor("clip")
+    good = trace([[0, 0]] * 3, [0, 0, 0])
+    with pytest.raises(cooparm.ShapeError, match="ee_error_norm"):
+        m.judge(**{**good, "ee_error_norm": np.zeros((3, 3))})
+    with pytest.raises(cooparm.ShapeError, match="clipped"):
+        m.judge(**{**good, "clipped": np.zeros((2, 6))})
+    with pytest.raises(cooparm.InvalidInputError, match="clipped"):
+        m.judge(**{**good, "clipped": np.full((3, 6), 0.5)})
+    with pytest.raises(cooparm.NonFiniteError, match="t"):
+        m.judge(**{**good, "t": [0.0, np.nan, 2e-3]})
+    with pytest.raises(ValueError, match="max_saturation_time"):
+        monitor("saturation_time", 0.0)
+    with pytest.raises(cooparm.ConfigError):
+        cooparm.TrialMonitor({"dlcc": {"torque_criterion": "never"}})
+    ctrl = cooparm.Osmc(None, payload=0.1)
+    r0 = ctrl.reference(0.0)
+    ctrl.step(0.0, r0["q"], r0["qd"])
+    with pytest.raises(cooparm.ShapeError, match="ee_error_norm"):
+        m.observe(np.zeros(3), ctrl.last)
+
+
+def judged(m, run):
+    keys = ("t", "ee_error_norm", "clipped", "torque_unclipped", "torque_min", "torque_max")
+    return m.judge(**{k: run[k] for k in keys})
+
+
+def test_both_searches_judge_trials_with_one_predicate():
+    """The failing trial of cooparm's own search (its recorded trace, every
+    control instant) and a MuJoCo trial stopped by ``cooparm.mujoco``: the
+    binding's predicate over each trace finds each run's own failure, at
+    its last row (the SDRE at Table IV's weights, which fails at once at
+    1 kHz)."""
+    cfg = {"controller": {"which": "sdre"}, "simulation": {"control": "sampled"},
+           "dlcc": {"max_payload": 0.1}}
+    m = cooparm.TrialMonitor(cfg)
+    assert m.period == pytest.approx(1e-3)
+    rust = cooparm.dlcc(cfg, record=True)[0]
+    ff = rust["first_fail"]
+    assert rust["failure"] is not None
+    f = judged(m, ff)
+    assert f["index"] == len(ff["t"]) - 1
+    assert {k: f[k] for k in ("binding", "t", "place", "message")} == ff["failure"] == rust["failure"]
+    run = cm.simulate(cfg, "sdre", 0.1, attachment="rigid", stop=True)
+    f = judged(m, run)
+    assert run["failure"] is not None and f["index"] == len(run["t"]) - 1
+    assert {k: f[k] for k in ("binding", "t", "place", "message")} == run["failure"]

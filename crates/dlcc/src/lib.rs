@@ -15,6 +15,7 @@
 //! | [`record`] | per-step and per-trial records: states, references, torques and clipping, sliding variables, `E(t)` of eq (59), load shares |
 //! | [`mcap_out`] | the MCAP recording (JSON channels for Foxglove, `foxglove.JointStates` for its 3D panel), written atomically |
 //! | [`stepper`] | a scenario's controller with its reference, stepped by an outside plant (Python, MuJoCo) |
+//! | [`trial`] | the trial predicate of the DLCC search (E(t) tolerance, torque criterion), shared by every plant |
 //! | [`output_file`] | an output file written under a temporary name and renamed when complete; which targets are refused (links, devices, FIFOs, inputs), stale temporaries removed |
 //!
 //! The adaptor that drives the path on the robot's serial drive loop
@@ -41,6 +42,7 @@ pub mod scenario;
 pub mod search;
 pub mod simulate;
 pub mod stepper;
+pub mod trial;
 
 pub use config::Config;
 pub use error::{DlccError, Result};

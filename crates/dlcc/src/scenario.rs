@@ -228,6 +228,23 @@ impl Scenario {
         self.sim_settings_cancellable(timing, stop, record, None)
     }
 
+    /// The pass/fail rules of a DLCC trial (`[dlcc] error_tolerance`,
+    /// `torque_criterion`, `max_saturation_time`), as [`crate::trial`]
+    /// applies them.
+    pub fn stop_rule(&self) -> StopRule {
+        let d = &self.config.dlcc;
+        StopRule {
+            error_tolerance: d.error_tolerance,
+            torque: match d.torque_criterion {
+                TorqueCriterion::Clip => TorqueRule::Clip,
+                TorqueCriterion::Envelope => TorqueRule::Envelope,
+                TorqueCriterion::SaturationTime => {
+                    TorqueRule::SaturationTime(d.max_saturation_time)
+                }
+            },
+        }
+    }
+
     /// [`Scenario::sim_settings`] with a cancel flag.
     pub fn sim_settings_cancellable(
         &self,
@@ -236,7 +253,6 @@ impl Scenario {
         record: bool,
         cancel: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
     ) -> SimSettings {
-        let d = &self.config.dlcc;
         SimSettings {
             plant_step: match timing {
                 Timing::Continuous { .. } => self.config.simulation.continuous_step,
@@ -245,16 +261,7 @@ impl Scenario {
             timing,
             extra_time: self.config.simulation.extra_time,
             record_rate: record.then_some(self.config.output.record_rate),
-            stop: stop.then_some(StopRule {
-                error_tolerance: d.error_tolerance,
-                torque: match d.torque_criterion {
-                    TorqueCriterion::Clip => TorqueRule::Clip,
-                    TorqueCriterion::Envelope => TorqueRule::Envelope,
-                    TorqueCriterion::SaturationTime => {
-                        TorqueRule::SaturationTime(d.max_saturation_time)
-                    }
-                },
-            }),
+            stop: stop.then(|| self.stop_rule()),
             cancel,
         }
     }

@@ -30,6 +30,7 @@ use crate::error::{ControlFailure, DlccError, Result};
 use crate::path::JointReference;
 use crate::perturbed_plant::PerturbedPlant;
 use crate::record::{BindingLimit, StepRecord};
+use crate::trial::{TrialMonitor, TrialSample};
 
 /// When and how often the controller runs.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -203,10 +204,7 @@ impl SimSettings {
             positive("output.record_rate", r)?;
         }
         if let Some(s) = self.stop {
-            positive("dlcc.error_tolerance", s.error_tolerance)?;
-            if let TorqueRule::SaturationTime(t) = s.torque {
-                positive("dlcc.max_saturation_time", t)?;
-            }
+            TrialMonitor::new(s)?;
         }
         Ok(())
     }
@@ -291,11 +289,14 @@ struct Monitor<'a> {
     share_sum: [f64; ARMS],
     next_record: f64,
     data: scout_dyn::Data,
+    /// The trial predicate, when the run stops at a failure.
+    trial: Option<TrialMonitor>,
 }
 
 impl Monitor<'_> {
     /// Looks at the control instant `t` (state `x`, output `out`, held for
-    /// `dt`); returns a failure when a stop rule fires.
+    /// `dt`); returns a failure when the trial predicate
+    /// ([`crate::trial`]) fails it.
     fn observe(
         &mut self,
         t: f64,
@@ -353,58 +354,21 @@ impl Monitor<'_> {
                 self.next_record += 1.0 / rate;
             }
         }
-        let Some(rule) = self.settings.stop else {
+        let Some(trial) = self.trial.as_mut() else {
             return Ok(None);
         };
-        let names = robot.joint_names();
-        for (e, arm) in rec.arms.iter().enumerate() {
-            if arm.error_norm > rule.error_tolerance {
-                let torque_bound = self.outcome.saturated_time > 0.0 && out.clipped != 0;
-                let arm_name = &robot.chains[e].end_effector;
-                return Ok(Some(Failure {
-                    binding: if torque_bound {
-                        BindingLimit::Torque
-                    } else {
-                        BindingLimit::ErrorTolerance
-                    },
-                    t,
-                    place: arm_name.clone(),
-                    message: format!(
-                        "E = {:.2} mm > {:.2} mm at the {arm_name} end effector at t = {t:.3} s{}",
-                        arm.error_norm * 1e3,
-                        rule.error_tolerance * 1e3,
-                        if torque_bound {
-                            let clipped: Vec<&str> = (0..DOF)
-                                .filter(|j| out.clipped & (1 << j) != 0)
-                                .filter_map(|j| names.get(j).copied())
-                                .collect();
-                            format!(" while {} clipped", clipped.join(", "))
-                        } else {
-                            String::new()
-                        }
-                    ),
-                }));
-            }
-        }
-        let torque_fail = match rule.torque {
-            TorqueRule::Clip => false,
-            TorqueRule::Envelope => out.clipped != 0,
-            TorqueRule::SaturationTime(max) => self.outcome.saturated_time > max,
+        let sample = TrialSample {
+            t,
+            dt,
+            error_norm: std::array::from_fn(|e| rec.arms[e].error_norm),
+            clipped: out.clipped,
+            torque_unclipped: out.torque_unclipped,
+            torque_min: rec.torque_min,
+            torque_max: rec.torque_max,
         };
-        if torque_fail {
-            let j = out.clipped.trailing_zeros() as usize;
-            let joint = names.get(j).map(|s| s.to_string()).unwrap_or_default();
-            return Ok(Some(Failure {
-                binding: BindingLimit::Torque,
-                t,
-                place: joint.clone(),
-                message: format!(
-                    "commanded torque {:.3} N m of joint {joint} leaves the motor envelope [{:.3}, {:.3}] N m at t = {t:.3} s",
-                    out.torque_unclipped[j], rec.torque_min[j], rec.torque_max[j]
-                ),
-            }));
-        }
-        Ok(None)
+        Ok(trial
+            .observe(&sample)
+            .map(|v| trial.failure(&v, &sample, robot)))
     }
 
     fn finish(mut self, failure: Option<Failure>) -> Outcome {
@@ -472,6 +436,7 @@ pub fn simulate(
         share_sum: [0.0; ARMS],
         next_record: 0.0,
         data,
+        trial: settings.stop.map(TrialMonitor::new).transpose()?,
     };
     let mut lp = Loop {
         controller,

@@ -18,7 +18,8 @@ Scenario (crate ``dlcc``)
     :func:`default_config`, :func:`config_to_toml`, :func:`read_mcap`.
 Controllers (crate ``osmc``), stepped by an outside plant
     :class:`Osmc`, :class:`Sdre` (``step(t, q, qd) -> tau``, ``last``:
-    :class:`StepResult`), :class:`Payload`, :class:`LoadDistribution`.
+    :class:`StepResult`), :class:`Payload`, :class:`LoadDistribution`,
+    :class:`TrialMonitor` (the DLCC trial predicate, for any plant).
     A second plant, MuJoCo: ``import cooparm.mujoco`` (optional dependency,
     ``pip install "./py[mujoco]"``).
 Errors
@@ -92,7 +93,7 @@ __all__ = [
     "care", "care_settings", "care_residual", "dare", "dare_residual", "lqr", "dlqr", "lyap",
     "dlyap", "sylvester", "expm", "discretise_zoh", "finite_horizon_gain",
     "psa_series", "psa_general", "PsaSeries", "PsaGeneral",
-    "Robot", "Osmc", "Sdre", "StepResult", "Payload", "LoadDistribution",
+    "Robot", "Osmc", "Sdre", "StepResult", "Payload", "LoadDistribution", "TrialMonitor",
     "simulate", "dlcc", "physical_limit", "default_config", "config_to_toml",
     "read_mcap",
 ]
@@ -347,6 +348,39 @@ class Sdre(_core.Sdre):
 
     def __new__(cls, config: ConfigLike = None, payload: Optional[float] = None):
         return super().__new__(cls, payload=payload, **_config_args(config))
+
+
+class TrialMonitor(_core.TrialMonitor):
+    """The trial predicate of the DLCC search (Fig. 8), the one cooparm's
+    own search applies, for a plant outside it.
+
+    ``TrialMonitor(config=None)``: ``config`` as for :func:`simulate`; the
+    rule is ``dlcc.error_tolerance`` on E(t) of eq (59) of each arm and
+    ``dlcc.torque_criterion`` (``"clip"``: torques are clipped and only the
+    error decides, a failure while clipped bound by the torque;
+    ``"envelope"``: any clipping fails; ``"saturation_time"``: more than
+    ``dlcc.max_saturation_time`` clipped in total), each control instant's
+    command held for ``1 / simulation.control_rate``.
+
+    * ``observe(ee_error_norm, step) -> failure or None``: one control
+      instant, ``ee_error_norm`` (2,) m and the controller's
+      :class:`StepResult` (``Osmc.last``); the monitor keeps the clipped
+      time. A failure is a dict ``binding`` (``"error_tolerance"`` or
+      ``"torque"``), ``t``, ``place`` (the end effector or joint),
+      ``message``, as :func:`simulate`'s ``failure``.
+    * ``judge(t, ee_error_norm, clipped, torque_unclipped, torque_min,
+      torque_max) -> failure or None``: a whole trace (the arrays of
+      :func:`simulate`'s result) from a fresh start, the failure with its
+      row ``index``. Runs without the GIL.
+    * ``reset()``, ``saturated_time``, ``error_tolerance``,
+      ``torque_criterion``, ``period``.
+
+    Raises :class:`ConfigError` for a bad configuration,
+    :class:`ShapeError` / :class:`NonFiniteError` for bad arrays.
+    """
+
+    def __new__(cls, config: ConfigLike = None):
+        return super().__new__(cls, **_config_args(config))
 
 
 def default_config() -> Dict[str, Any]:

@@ -325,6 +325,26 @@ class Sdre(Osmc):
     def __new__(cls, toml: Optional[str] = None, json: Optional[str] = None,
                 path: Optional[str] = None, payload: Optional[float] = None) -> Sdre: ...
 
+class TrialMonitor:
+    """The DLCC trial predicate (``cooparm.TrialMonitor`` takes ``config=``)."""
+    def __new__(cls, toml: Optional[str] = None, json: Optional[str] = None,
+                path: Optional[str] = None) -> TrialMonitor: ...
+    def observe(self, ee_error_norm: ArrayLike, step: StepResult) -> Optional[Dict[str, Any]]:
+        """One control instant: E(t) of each arm (2,) under ``step``; the failure or ``None``."""
+    def judge(self, t: ArrayLike, ee_error_norm: ArrayLike, clipped: ArrayLike,
+              torque_unclipped: ArrayLike, torque_min: ArrayLike,
+              torque_max: ArrayLike) -> Optional[Dict[str, Any]]:
+        """A whole trace from a fresh start: the first failure (with ``index``) or ``None``."""
+    def reset(self) -> None: ...
+    @property
+    def saturated_time(self) -> float: ...
+    @property
+    def error_tolerance(self) -> float: ...
+    @property
+    def torque_criterion(self) -> Literal["clip", "envelope", "saturation_time"]: ...
+    @property
+    def period(self) -> float: ...
+
 class Payload:
     """A rigid payload (eq 40): mass (kg), inertia about its centre (3, 3), world axes."""
     def __init__(self, mass: float, inertia: Optional[ArrayLike] = None) -> None: ...

@@ -42,9 +42,10 @@ robot's URDF and the configuration:
   told otherwise (``timestep=``).
 
 The controller (:class:`cooparm.Osmc` or :class:`cooparm.Sdre`) runs at
-``simulation.control_rate`` with a zero-order hold; the trial predicate of
-:func:`dlcc` is cooparm's (``dlcc.error_tolerance`` on E(t) of eq (59) at
-every control instant, and ``dlcc.torque_criterion``).
+``simulation.control_rate`` with a zero-order hold; :func:`dlcc` judges its
+trials with :class:`cooparm.TrialMonitor`, the predicate of cooparm's own
+search (``dlcc.error_tolerance`` on E(t) of eq (59) at every control
+instant, and ``dlcc.torque_criterion``).
 """
 
 from __future__ import annotations
@@ -65,7 +66,7 @@ except ImportError as e:  # pragma: no cover - exercised without the extra
         "(or pip install mujoco)"
     ) from e
 
-from . import ConfigLike, InvalidInputError, Osmc, Sdre, SimulationError, _config_args, _core
+from . import ConfigLike, InvalidInputError, Osmc, Sdre, SimulationError, TrialMonitor, _core
 
 __all__ = [
     "ATTACHMENTS", "FRICTION_MODELS", "INTEGRATORS", "POINT_LOAD_RADIUS", "DEFAULT_ROPE_LENGTH",
@@ -384,12 +385,12 @@ def _failure(binding: str, t: float, place: str, message: str) -> Dict[str, Any]
     return {"binding": binding, "t": t, "place": place, "message": message}
 
 
-def _run(plant: Plant, ctrl, record: bool, stop: bool) -> Dict[str, Any]:
-    """The closed loop with a zero-order hold; the bookkeeping and the stop
-    rules of cooparm's simulator (``crates/dlcc/src/simulate.rs``,
-    ``Monitor::observe``)."""
+def _run(plant: Plant, ctrl, record: bool, monitor: Optional[TrialMonitor]) -> Dict[str, Any]:
+    """The closed loop with a zero-order hold and the bookkeeping of
+    cooparm's simulator; with a ``monitor`` (the DLCC trial predicate) the
+    run ends at the trial's first failure."""
     cfg = plant.config
-    sim, dl = cfg["simulation"], cfg["dlcc"]
+    sim = cfg["simulation"]
     rate = sim["control_rate"]
     h = plant.model.opt.timestep
     period = 1.0 / rate
@@ -402,14 +403,13 @@ def _run(plant: Plant, ctrl, record: bool, stop: bool) -> Dict[str, Any]:
     duration = ctrl.duration + sim["extra_time"]
     periods = int(round(duration / period))
     record_rate = cfg["output"]["record_rate"]
-    tol = dl["error_tolerance"]
-    criterion = dl["torque_criterion"]
-    max_sat = dl["max_saturation_time"]
     names = list(plant.robot.joint_names)
     ees = list(plant.robot.end_effectors)
     arms = len(ees)
 
     ctrl.reset()
+    if monitor is not None:
+        monitor.reset()
     r0 = plant.reference0
     plant.reset(r0["q"], r0["qd"])
     rows: Dict[str, List[Any]] = {k: [] for k in (
@@ -444,7 +444,7 @@ def _run(plant: Plant, ctrl, record: bool, stop: bool) -> Dict[str, Any]:
         try:
             tau = ctrl.step(t, q, qd)
         except SimulationError as e:
-            if not stop:
+            if monitor is None:
                 raise
             failure = _failure("numerical", float("nan"), "", str(e))
             break
@@ -489,27 +489,8 @@ def _run(plant: Plant, ctrl, record: bool, stop: bool) -> Dict[str, Any]:
                     ("load_force", last.load_force), ("grip_force", plant.grip_forces()),
                     ("payload_pose", plant.payload_pose())):
                 rows[key].append(value)
-        if stop:
-            for e in range(arms):
-                if enorm[e] > tol:
-                    torque_bound = saturated_time > 0.0 and mask != 0
-                    clipped = ", ".join(n for j, n in enumerate(names) if mask & (1 << j))
-                    failure = _failure(
-                        "torque" if torque_bound else "error_tolerance", t, ees[e],
-                        f"E = {enorm[e] * 1e3:.2f} mm > {tol * 1e3:.2f} mm at the {ees[e]} end "
-                        f"effector at t = {t:.3f} s" + (f" while {clipped} clipped"
-                                                        if torque_bound else ""))
-                    break
-            if failure is None:
-                fail = {"clip": False, "envelope": mask != 0,
-                        "saturation_time": saturated_time > max_sat}[criterion]
-                if fail:
-                    j = (mask & -mask).bit_length() - 1 if mask else 0
-                    failure = _failure(
-                        "torque", t, names[j],
-                        f"commanded torque {unclipped[j]:.3f} N m of joint {names[j]} leaves the "
-                        f"motor envelope [{last.torque_min[j]:.3f}, {last.torque_max[j]:.3f}] "
-                        f"N m at t = {t:.3f} s")
+        if monitor is not None:
+            failure = monitor.observe(enorm, last)
             if failure is not None:
                 break
         if k == periods:
@@ -602,7 +583,7 @@ def simulate(config: ConfigLike = None, controller: str = "osmc",
     ctrl = _controller(controller, config, payload)
     plant = Plant(ctrl, ctrl.payload, attachment, rope_length, friction, timestep,
                   integrator=integrator)
-    result = _run(plant, ctrl, record=True, stop=stop)
+    result = _run(plant, ctrl, record=True, monitor=TrialMonitor(config) if stop else None)
     result["payload"] = ctrl.payload
     result["mjcf"] = plant.mjcf
     if out is not None:
@@ -700,6 +681,7 @@ def dlcc(config: ConfigLike = None, controllers: Optional[Sequence[str]] = None,
     to_g = lambda kg: int(round(kg * 1000.0))  # noqa: E731
     start, step, refine, top = (to_g(d["start_payload"]), max(to_g(d["step"]), 1),
                                 max(to_g(d["refinement"]), 1), to_g(d["max_payload"]))
+    monitor = TrialMonitor(config)
     results = []
     for kind in kinds:
         _choice("controller", kind, ("osmc", "sdre"))
@@ -710,7 +692,7 @@ def dlcc(config: ConfigLike = None, controllers: Optional[Sequence[str]] = None,
             ctrl = _controller(kind, config, mass)
             plant = Plant(ctrl, mass, attachment, rope_length, friction, timestep,
                           integrator=integrator)
-            o = _run(plant, ctrl, record=False, stop=True)
+            o = _run(plant, ctrl, record=False, monitor=monitor)
             f = o["failure"]
             trials.append({
                 "index": len(trials), "controller": kind, "timing": "sampled",
