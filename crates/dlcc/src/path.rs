@@ -574,6 +574,7 @@ impl JointReference {
                 qdd,
                 object_acceleration: c.a,
                 object_position: c.p,
+                grip_forces: None,
             },
             sigma,
         ))

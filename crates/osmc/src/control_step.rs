@@ -23,6 +23,9 @@ pub fn check_inputs(t: f64, state: &State, reference: &Reference) -> Result<(), 
         || !finite(&reference.qdd)
         || !reference.object_acceleration.iter().all(|x| x.is_finite())
         || !reference.object_position.iter().all(|x| x.is_finite())
+        || reference
+            .grip_forces
+            .is_some_and(|f| !f.iter().flatten().all(|x| x.is_finite()))
     {
         return Err(ControlError::NonFinite { name: "reference" });
     }

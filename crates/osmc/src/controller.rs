@@ -25,7 +25,9 @@ pub struct State {
 }
 
 /// The desired motion at one instant: `x_des`, its derivative, and the
-/// object's acceleration for the load feed-forward (eq 40).
+/// object's acceleration for the load feed-forward (eq 40); or, for a payload
+/// whose forces the model cannot split (one hanging on ropes), the forces
+/// measured at the grippers.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Reference {
     /// Desired joint angles.
@@ -38,6 +40,12 @@ pub struct Reference {
     pub object_acceleration: Vector3<f64>,
     /// Desired position of the payload's centre (world, m).
     pub object_position: Vector3<f64>,
+    /// Force the payload exerts on each gripper as measured (a wrist force
+    /// sensor; N, world, right arm then left arm). When set, the load
+    /// feed-forward of eq (51) compensates these forces instead of the
+    /// modelled payload split by eqs (40)-(46), whatever the settings'
+    /// payload mass and split.
+    pub grip_forces: Option<[Vector3<f64>; ARMS]>,
 }
 
 /// What one control step returns.

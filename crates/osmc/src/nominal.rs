@@ -189,8 +189,30 @@ impl NominalModel {
             st.p[e] = t.p[e];
             st.J[e] = t.J[e].fixed_rows::<3>(0).into_owned();
         }
-        // Load feed-forward: eq (40) for the desired object motion, split by
-        // eqs (43)-(46) at the current state with the desired accelerations.
+        if let Some(forces) = reference.grip_forces {
+            measured_shares(&forces, &mut st.shares);
+        } else {
+            self.model_shares(state, reference)?;
+        }
+        let (robot, t, st) = (&self.robot, &self.terms, &mut self.step);
+        for k in 0..DOF {
+            let nonlinear = robot.friction[k].nonlinear(state.qd[k]);
+            st.friction[k] = robot.friction[k].viscous * state.qd[k] + nonlinear;
+            st.u_add[k] = t.G[k] + nonlinear;
+        }
+        for e in 0..ARMS {
+            st.u_add -= st.J[e].transpose() * st.shares[e].force;
+        }
+        Ok(())
+    }
+
+    /// The modelled load feed-forward: eq (40) for the desired object motion,
+    /// split by eqs (43)-(46) at the current state with the desired
+    /// accelerations (or halved), into `step.shares`.
+    fn model_shares(&mut self, state: &State, reference: &Reference) -> Result<(), ControlError> {
+        let robot = &self.robot;
+        let t = &self.terms;
+        let st = &mut self.step;
         let wrench = self.payload.wrench_on_arms(
             &robot.gravity,
             &reference.object_acceleration,
@@ -220,15 +242,24 @@ impl NominalModel {
             }
             LoadSplit::Equal => equal_shares(&wrench, &mut st.shares),
         }
-        for k in 0..DOF {
-            let nonlinear = robot.friction[k].nonlinear(state.qd[k]);
-            st.friction[k] = robot.friction[k].viscous * state.qd[k] + nonlinear;
-            st.u_add[k] = t.G[k] + nonlinear;
-        }
-        for e in 0..ARMS {
-            st.u_add -= st.J[e].transpose() * st.shares[e].force;
-        }
         Ok(())
+    }
+}
+
+/// The shares of measured grip forces: each arm's force as given, its
+/// percent the projection on the total, as for the model split (eq 46).
+fn measured_shares(forces: &[Vector3<f64>; ARMS], shares: &mut [Share; ARMS]) {
+    let total: Vector3<f64> = forces.iter().sum();
+    let total_sq = total.norm_squared();
+    for (share, f) in shares.iter_mut().zip(forces) {
+        *share = Share {
+            force: *f,
+            percent: if total_sq > 0.0 {
+                100.0 * f.dot(&total) / total_sq
+            } else {
+                0.0
+            },
+        };
     }
 }
 
