@@ -7,6 +7,7 @@
 use ::dlcc::scenario::{ControllerKind, Scenario};
 use ::dlcc::stepper::Stepper;
 use ::dlcc::trial::TrialSample;
+use nalgebra::Vector3;
 use numpy::ndarray::{Array1, Array2};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
 use osmc::{Horizon, Joints, State, StepOutput, ARMS, DOF};
@@ -14,7 +15,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::sync::{Mutex, MutexGuard};
 
-use crate::convert::{fixed, scalar, vec1, ArrayIn};
+use crate::convert::{fixed, fixed2, scalar, vec1, ArrayIn};
 use crate::errors::{dlcc_err, err, Kind};
 use crate::sim::config;
 
@@ -87,10 +88,18 @@ impl Core {
         q: ArrayIn<'py>,
         qd: ArrayIn<'py>,
         out: Option<Py1<'py>>,
+        grip_forces: Option<ArrayIn<'py>>,
     ) -> PyResult<Py1<'py>> {
         let t = scalar("t", t)?;
         let q: [f64; DOF] = fixed("q", &q)?;
         let qd: [f64; DOF] = fixed("qd", &qd)?;
+        let grip_forces = match &grip_forces {
+            Some(f) => {
+                let f: [[f64; 3]; ARMS] = fixed2("grip_forces", f)?;
+                Some(f.map(Vector3::from))
+            }
+            None => None,
+        };
         if let Some(a) = &out {
             let ok = a
                 .try_readwrite()
@@ -113,7 +122,11 @@ impl Core {
         };
         let stepper = self.stepper_mut()?;
         let torque = py
-            .detach(|| stepper.step(t, &state).map(|o| o.torque))
+            .detach(|| {
+                stepper
+                    .step_measured(t, &state, grip_forces)
+                    .map(|o| o.torque)
+            })
             .map_err(dlcc_err)?;
         self.qd = state.qd;
         self.t = t;
@@ -398,7 +411,10 @@ macro_rules! controller_class {
 
             /// Torques (6,) at time `t` for the measured `q`, `qd` (6,);
             /// written into `out` (float64, length 6) when given.
-            #[pyo3(signature = (t, q, qd, out = None))]
+            /// `grip_forces` (2, 3): the forces the payload exerts on the
+            /// grippers as measured (N, world, right then left), compensated
+            /// by the load feed-forward instead of the modelled split.
+            #[pyo3(signature = (t, q, qd, out = None, grip_forces = None))]
             fn step<'py>(
                 &mut self,
                 py: Python<'py>,
@@ -406,8 +422,9 @@ macro_rules! controller_class {
                 q: ArrayIn<'py>,
                 qd: ArrayIn<'py>,
                 out: Option<Py1<'py>>,
+                grip_forces: Option<ArrayIn<'py>>,
             ) -> PyResult<Py1<'py>> {
-                self.core.step(py, t, q, qd, out)
+                self.core.step(py, t, q, qd, out, grip_forces)
             }
 
             /// Torques (N, 6) for the rows of `t` (N,), `q`, `qd` (N, 6),

@@ -265,3 +265,29 @@ pub(crate) fn fixed<const N: usize>(name: &str, a: &ArrayIn<'_>) -> PyResult<[f6
     check_finite(name, out)?;
     Ok(out)
 }
+
+/// A 2-D array of exactly `R` x `C` finite entries, copied row by row into
+/// fixed arrays (no heap allocation on the Rust side).
+pub(crate) fn fixed2<const R: usize, const C: usize>(
+    name: &str,
+    a: &ArrayIn<'_>,
+) -> PyResult<[[f64; C]; R]> {
+    let v = a.values(name)?;
+    if v.shape() != [R, C] {
+        return Err(err(
+            Kind::Shape,
+            format!(
+                "{name} must have shape ({R}, {C}), got shape {:?}",
+                v.shape()
+            ),
+        ));
+    }
+    let mut out = [[0.0; C]; R];
+    for (i, row) in out.iter_mut().enumerate() {
+        for (j, o) in row.iter_mut().enumerate() {
+            *o = v[[i, j]];
+        }
+    }
+    check_finite(name, out.iter().flatten().copied())?;
+    Ok(out)
+}

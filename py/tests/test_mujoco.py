@@ -261,11 +261,13 @@ def test_dlcc_coarse_bracket_matches_cooparm():
 
 
 def test_ropes_closed_loop_runs_away_and_stop_ends_the_run():
-    """The basket on ropes with OSMC: the controllers do not model the
-    ropes' inward pull and the base joints run away (docs/reproduction.md).
-    ``stop=True`` ends the run at the DLCC rules' first failure, the records
-    up to it; without it the failing control law is a SimulationError."""
-    run = cm.simulate(None, controller="osmc", payload=0.5, attachment="ropes", stop=True)
+    """The basket on ropes with OSMC fed forward the modelled split (not the
+    measured forces): it does not describe the ropes' inward pull and the
+    base joints run away (docs/reproduction.md). ``stop=True`` ends the run
+    at the DLCC rules' first failure, the records up to it; without it the
+    failing control law is a SimulationError."""
+    run = cm.simulate(None, controller="osmc", payload=0.5, attachment="ropes", stop=True,
+                      feed_grip_forces=False)
     f = run["failure"]
     assert f is not None and f["binding"] in ("error_tolerance", "torque", "numerical"), f
     assert run["simulated_time"] < 2.0
@@ -274,7 +276,36 @@ def test_ropes_closed_loop_runs_away_and_stop_ends_the_run():
     base = [0, 3]
     assert np.abs(run["q"][-1, base] - run["q_des"][-1, base]).max() > 0.02
     with pytest.raises(cooparm.SimulationError):
-        cm.simulate(None, controller="osmc", payload=0.5, attachment="ropes")
+        cm.simulate(None, controller="osmc", payload=0.5, attachment="ropes",
+                    feed_grip_forces=False)
+
+
+def test_ropes_closed_loop_tracks_with_measured_grip_forces():
+    """The basket (0.5 kg on 0.2 m ropes) with OSMC fed the rope forces
+    MuJoCo puts on the grippers at each control instant: the Z path is
+    tracked within the DLCC error tolerance, the trial passes, and the
+    ropes carry the weight on average."""
+    run = cm.simulate(None, controller="osmc", payload=0.5, attachment="ropes", stop=True)
+    assert run["feed_grip_forces"]
+    tol = cooparm.default_config()["dlcc"]["error_tolerance"]
+    assert run["failure"] is None, run["failure"]
+    assert max(run["max_error"]) <= tol
+    weight = 0.5 * cooparm.GRAVITY
+    mean_z = -run["grip_force"][:, :, 2].sum(axis=1).mean()
+    assert abs(mean_z - weight) < 0.1 * weight, (mean_z, weight)
+    # The controller's feed-forward is the measured force (read before the
+    # step's command, recorded after it), not eq (46).
+    diff = run["load_force"] - run["grip_force"]
+    assert np.sqrt((diff ** 2).mean()) < 0.01 * weight
+
+
+def test_measured_grip_forces_bad_shape():
+    ctrl = cooparm.Osmc(None, payload=0.1)
+    r0 = ctrl.reference(0.0)
+    with pytest.raises(cooparm.ShapeError, match="grip_forces"):
+        ctrl.step(0.0, r0["q"], r0["qd"], grip_forces=np.zeros(3))
+    with pytest.raises(cooparm.NonFiniteError, match="grip_forces"):
+        ctrl.step(0.0, r0["q"], r0["qd"], grip_forces=np.full((2, 3), np.nan))
 
 
 def trace(errors, masks):

@@ -11,7 +11,7 @@
 //! there.
 
 use nalgebra::Vector3;
-use osmc::{Controller, Joints, Reference, State, StepOutput};
+use osmc::{Controller, Joints, Reference, State, StepOutput, ARMS};
 use scout_dyn::Data;
 
 use crate::error::{ControlFailure, DlccError, Result};
@@ -71,10 +71,24 @@ impl Stepper {
     /// The torques at time `t` (s) for the measured `state`, the Riccati
     /// gain recomputed (a control instant of the sampled loop).
     pub fn step(&mut self, t: f64, state: &State) -> Result<&StepOutput> {
+        self.step_measured(t, state, None)
+    }
+
+    /// [`Stepper::step`] with the forces the payload exerts on the grippers
+    /// as measured (N, world, right arm then left arm): the load
+    /// feed-forward compensates them instead of the modelled split of eqs
+    /// (40)-(46) (`osmc::Reference::grip_forces`); `None` is the model's.
+    pub fn step_measured(
+        &mut self,
+        t: f64,
+        state: &State,
+        grip_forces: Option<[Vector3<f64>; ARMS]>,
+    ) -> Result<&StepOutput> {
         if !t.is_finite() {
             return Err(crate::error::invalid("t", "a finite time", t));
         }
         self.now = self.reference_of(t)?;
+        self.now.grip_forces = grip_forces;
         self.controller
             .step(t, state, &self.now, &mut self.out)
             .map_err(|error| {
@@ -160,6 +174,30 @@ mod tests {
             st.step(t, &x).expect("step");
             assert_eq!(*st.reference_now(), r, "t = {t}");
         }
+    }
+
+    #[test]
+    fn measured_grip_forces_reach_the_controller() {
+        // The SDRE's torque changes by -J^T (f_measured - f_model) (eq 51);
+        // checked here only as: the model's own forces give the model's
+        // torques, other forces other torques, and the reference after the
+        // step keeps the forces it was given.
+        let s = Scenario::new(&Config::default()).expect("scenario");
+        let mut st = Stepper::new(&s, ControllerKind::Sdre, 0.5).expect("stepper");
+        let r = st.reference().at(1.0).expect("reference");
+        let x = State { q: r.q, qd: r.qd };
+        let model = *st.step(1.0, &x).expect("model");
+        let forces = model.load_force;
+        let same = *st.step_measured(1.0, &x, Some(forces)).expect("same");
+        assert_eq!(st.reference_now().grip_forces, Some(forces));
+        for j in 0..osmc::DOF {
+            assert!((same.torque_unclipped[j] - model.torque_unclipped[j]).abs() < 1e-9);
+        }
+        let other = [forces[0] * 2.0, forces[1] * 2.0];
+        let moved = *st.step_measured(1.0, &x, Some(other)).expect("other");
+        assert!((moved.torque_unclipped - model.torque_unclipped).norm() > 1e-3);
+        st.step(1.0, &x).expect("model again");
+        assert_eq!(st.reference_now().grip_forces, None);
     }
 
     #[test]

@@ -45,3 +45,31 @@ fn osmc_steps_allocate_nothing() {
 fn sdre_steps_allocate_nothing() {
     assert_eq!(allocations(ControllerKind::Sdre), 0);
 }
+
+/// The trial predicate that judges an outside plant's steps
+/// ([`dlcc::trial::TrialMonitor::observe`]) allocates nothing while the
+/// trial passes, clipped or not.
+#[test]
+fn trial_monitor_observations_allocate_nothing() {
+    use dlcc::trial::{TrialMonitor, TrialSample};
+    let scenario = Scenario::new(&Config::default()).unwrap();
+    let mut monitor = TrialMonitor::new(scenario.stop_rule()).unwrap();
+    let samples: Vec<TrialSample> = (0..1000u32)
+        .map(|k| TrialSample {
+            t: f64::from(k) * 1e-3,
+            dt: 1e-3,
+            error_norm: [1e-3, 2e-3],
+            clipped: (k % 3) as u8,
+            torque_unclipped: osmc::Joints::repeat(0.5),
+            torque_min: osmc::Joints::repeat(-1.0),
+            torque_max: osmc::Joints::repeat(1.0),
+        })
+        .collect();
+    let n = test_support::allocations_in(|| {
+        for s in &samples {
+            assert!(monitor.observe(s).is_none());
+        }
+    });
+    assert_eq!(n, 0);
+    assert!(monitor.saturated_time() > 0.0);
+}

@@ -322,11 +322,15 @@ class Osmc(_core.Osmc):
     ``payload``: the mass the controller assumes (kg, default
     ``payload.mass``). The controller follows the configured path:
 
-    * ``step(t, q, qd, out=None) -> tau``: torques (6,) clipped to eq (52)
+    * ``step(t, q, qd, out=None, grip_forces=None) -> tau``: torques (6,) clipped to eq (52)
       at time ``t`` (s) for the measured joints (6,); the Riccati gain is
       recomputed (a control instant). ``out``: a float64 array (6,) to write
-      into instead of a new one. The Rust step allocates nothing and runs
-      with the GIL released.
+      into instead of a new one. ``grip_forces``: the forces the payload
+      exerts on the grippers as measured (2, 3; N, world, right arm then
+      left), which the load feed-forward (eq 51) then compensates instead
+      of the modelled split of eqs (40)-(46) (a payload on ropes, a wrist
+      force sensor). The Rust step allocates nothing and runs with the GIL
+      released.
     * ``last``: :class:`StepResult` of the latest step (``None`` before).
     * ``reset()``: forget warm starts and the gain history.
     * ``reference(t)``: the desired motion at ``t``.

@@ -296,8 +296,10 @@ class Osmc:
     """OSMC of the configured scenario (``cooparm.Osmc`` takes ``config=``)."""
     def __new__(cls, toml: Optional[str] = None, json: Optional[str] = None,
                 path: Optional[str] = None, payload: Optional[float] = None) -> Osmc: ...
-    def step(self, t: float, q: ArrayLike, qd: ArrayLike, out: Optional[F64] = None) -> F64:
-        """Torques (6,) at ``t`` for the measured ``q``, ``qd`` (6,); into ``out`` when given."""
+    def step(self, t: float, q: ArrayLike, qd: ArrayLike, out: Optional[F64] = None,
+             grip_forces: Optional[ArrayLike] = None) -> F64:
+        """Torques (6,) at ``t`` for the measured ``q``, ``qd`` (6,); into ``out`` when given;
+        ``grip_forces`` (2, 3): measured forces on the grippers, fed forward instead of the model split."""
     def step_many(self, t: ArrayLike, q: ArrayLike, qd: ArrayLike) -> F64:
         """Torques (N, 6) for the rows of ``t`` (N,), ``q``, ``qd`` (N, 6), in one call."""
     @property

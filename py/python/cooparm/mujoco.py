@@ -30,7 +30,10 @@ robot's URDF and the configuration:
   and the payload's 6 degrees of freedom with 12 constraints, no motion);
   ``attachment="ropes"``: the paper's basket, a spatial tendon from each
   gripper to the payload's centre with an upper length limit
-  (``rope_length``), the payload hanging below the grippers;
+  (``rope_length``), the payload hanging below the grippers; the
+  controller is then fed the rope forces at the grippers at each control
+  instant (``feed_grip_forces``), since its modelled split of eqs (40)-(46)
+  describes a rigid grasp, not a hanging load;
   ``attachment="none"``: no payload body (the arms alone);
 * one torque actuator per joint, its command clipped to the eq-52 envelope
   at the joint speed of each MuJoCo step (the URDF's fixed ``effort`` range,
@@ -385,10 +388,22 @@ def _failure(binding: str, t: float, place: str, message: str) -> Dict[str, Any]
     return {"binding": binding, "t": t, "place": place, "message": message}
 
 
-def _run(plant: Plant, ctrl, record: bool, monitor: Optional[TrialMonitor]) -> Dict[str, Any]:
+def _feeds(plant: Plant, feed_grip_forces: Optional[bool]) -> bool:
+    """Whether the controller gets the measured grip forces: by default on
+    ropes (the controllers' model split cannot describe a hanging load;
+    without a payload body the measured forces are zero)."""
+    if feed_grip_forces is None:
+        return plant.attachment == "ropes"
+    return bool(feed_grip_forces)
+
+
+def _run(plant: Plant, ctrl, record: bool, monitor: Optional[TrialMonitor],
+         feed: bool = False) -> Dict[str, Any]:
     """The closed loop with a zero-order hold and the bookkeeping of
     cooparm's simulator; with a ``monitor`` (the DLCC trial predicate) the
-    run ends at the trial's first failure."""
+    run ends at the trial's first failure. ``feed``: the controller gets
+    the forces MuJoCo's grasp puts on the grippers at each control instant
+    (as a wrist force sensor would read them, the held command applied)."""
     cfg = plant.config
     sim = cfg["simulation"]
     rate = sim["control_rate"]
@@ -440,9 +455,15 @@ def _run(plant: Plant, ctrl, record: bool, monitor: Optional[TrialMonitor]) -> D
         if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd))):
             failure = _failure("numerical", t, "", f"the MuJoCo state diverged at t = {t:.3f} s")
             break
+        grip = None
+        if feed:
+            c0 = time.perf_counter()
+            _mj.mj_forward(m, d)
+            grip = plant.grip_forces()
+            t_mj += time.perf_counter() - c0
         c0 = time.perf_counter()
         try:
-            tau = ctrl.step(t, q, qd)
+            tau = ctrl.step(t, q, qd, grip_forces=grip)
         except SimulationError as e:
             if monitor is None:
                 raise
@@ -532,6 +553,7 @@ def _run(plant: Plant, ctrl, record: bool, monitor: Optional[TrialMonitor]) -> D
         "plant": "mujoco",
         "attachment": plant.attachment,
         "friction": plant.friction,
+        "feed_grip_forces": feed,
         "cost": {
             "wall_s": wall,
             "controller_s": t_ctrl,
@@ -561,7 +583,8 @@ def simulate(config: ConfigLike = None, controller: str = "osmc",
              payload: Optional[float] = None, attachment: str = "rigid",
              rope_length: float = DEFAULT_ROPE_LENGTH, friction: str = "native",
              timestep: Optional[float] = None, out: Optional[str] = None,
-             integrator: str = "implicitfast", stop: bool = False) -> Dict[str, Any]:
+             integrator: str = "implicitfast", stop: bool = False,
+             feed_grip_forces: Optional[bool] = None) -> Dict[str, Any]:
     """One closed-loop run of the configured task in MuJoCo (sampled timing:
     the controller at ``simulation.control_rate`` with a zero-order hold).
 
@@ -575,6 +598,10 @@ def simulate(config: ConfigLike = None, controller: str = "osmc",
     the run at the first failure of the DLCC trial predicate, as a trial of
     :func:`dlcc` (``failure`` says why; a failing control law is such a
     failure instead of a :class:`cooparm.SimulationError`).
+    ``feed_grip_forces``: the controller gets the forces MuJoCo's grasp
+    puts on the grippers at each control instant (``step(...,
+    grip_forces=)``: its load feed-forward compensates them instead of the
+    modelled split); default: on ropes only.
     Extra fields: ``grip_force`` (N, 2, 3) the force MuJoCo's constraints
     put on each gripper, ``internal_force`` (N,), ``payload_position`` (N,
     3), ``payload_quat`` (N, 4), ``mjcf`` (the model), ``cost`` (wall time
@@ -583,7 +610,8 @@ def simulate(config: ConfigLike = None, controller: str = "osmc",
     ctrl = _controller(controller, config, payload)
     plant = Plant(ctrl, ctrl.payload, attachment, rope_length, friction, timestep,
                   integrator=integrator)
-    result = _run(plant, ctrl, record=True, monitor=TrialMonitor(config) if stop else None)
+    result = _run(plant, ctrl, record=True, monitor=TrialMonitor(config) if stop else None,
+                  feed=_feeds(plant, feed_grip_forces))
     result["payload"] = ctrl.payload
     result["mjcf"] = plant.mjcf
     if out is not None:
@@ -664,13 +692,15 @@ def write_mcap(path: str, result: Dict[str, Any], ctrl, plant: Plant) -> str:
 def dlcc(config: ConfigLike = None, controllers: Optional[Sequence[str]] = None,
          attachment: str = "rigid", rope_length: float = DEFAULT_ROPE_LENGTH,
          friction: str = "native", timestep: Optional[float] = None,
-         integrator: str = "implicitfast") -> List[Dict[str, Any]]:
+         integrator: str = "implicitfast",
+         feed_grip_forces: Optional[bool] = None) -> List[Dict[str, Any]]:
     """The DLCC search of Fig. 8 in MuJoCo (sampled timing), one per
     controller (default ``controller.which``): the payload raised by
     ``dlcc.step`` from ``dlcc.start_payload`` until a trial fails, then
     bisected to ``dlcc.refinement``, each trial judged by cooparm's predicate
     (``dlcc.error_tolerance``, ``dlcc.torque_criterion``). Returns dicts with
     the keys of :func:`cooparm.dlcc` (``timing`` is ``"sampled"``).
+    ``feed_grip_forces`` as for :func:`simulate` (default: on ropes).
     """
     ctrl0 = _controller("osmc", config, 0.0)
     cfg = json.loads(ctrl0.config_json)
@@ -692,7 +722,8 @@ def dlcc(config: ConfigLike = None, controllers: Optional[Sequence[str]] = None,
             ctrl = _controller(kind, config, mass)
             plant = Plant(ctrl, mass, attachment, rope_length, friction, timestep,
                           integrator=integrator)
-            o = _run(plant, ctrl, record=False, monitor=monitor)
+            o = _run(plant, ctrl, record=False, monitor=monitor,
+                     feed=_feeds(plant, feed_grip_forces))
             f = o["failure"]
             trials.append({
                 "index": len(trials), "controller": kind, "timing": "sampled",
