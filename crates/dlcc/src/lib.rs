@@ -12,6 +12,7 @@
 //! | [`path`] | task-space paths of the payload (Z path, line, waypoints) with a quintic time law, and the joint references `x_des` by closed-form IK |
 //! | [`config`] | the TOML configuration with every default visible, validated at the door; its commented template generated from the same definitions |
 //! | [`names`] | enumerations chosen by name (`named_enum!`): one parsing rule and error for the file, the CLI and Python |
+//! | [`rope`] | a payload hanging on two ropes from the grippers: its own states, tension-only rope forces |
 //! | [`record`] | per-step and per-trial records: states, references, torques and clipping, sliding variables, `E(t)` of eq (59), load shares |
 //! | [`mcap_out`] | the MCAP recording (JSON channels for Foxglove, `foxglove.JointStates` for its 3D panel), written atomically |
 //! | [`stepper`] | a scenario's controller with its reference, stepped by an outside plant (Python, MuJoCo) |
@@ -37,6 +38,7 @@ pub mod path;
 pub mod perturbed_plant;
 pub mod physical_limit;
 pub mod record;
+pub mod rope;
 pub mod scenario;
 pub mod search;
 pub mod simulate;

@@ -14,6 +14,10 @@
 //! are applied at every payload mass, zero included, so that the plant is
 //! continuous in the mass (the optimal split adds an internal force even to
 //! a zero wrench).
+//!
+//! Or the payload hangs on two ropes ([`PerturbedPlant::with_ropes`], the
+//! model of [`crate::rope`]): it has its own states, integrated with the
+//! arms', and the arms feel only the rope forces at the grippers.
 
 use nalgebra::{DMatrix, Matrix3, Vector3};
 use osmc::{Joints, Reference, State, ARMS, DOF};
@@ -23,6 +27,7 @@ use scout_dyn::{
 };
 
 use crate::error::{DlccError, Result};
+use crate::rope::{PayloadState, Ropes};
 
 /// The plant's friction replaces `sgn(q_dot)` by `tanh(q_dot / v)` with this
 /// `v` (rad/s; see [`scout_dyn::Friction::sign_smoothing`]): a fifth of the
@@ -64,8 +69,10 @@ pub struct PerturbedPlant {
     payload: Payload,
     load: LoadDistribution,
     split: LoadSplit,
+    ropes: Option<Ropes>,
     shares: [Share; ARMS],
     u_scratch: [f64; DOF],
+    jac: [nalgebra::SMatrix<f64, 6, DOF>; ARMS],
 }
 
 fn check(name: &str, v: f64) -> Result<()> {
@@ -119,12 +126,26 @@ impl PerturbedPlant {
             payload,
             load,
             split,
+            ropes: None,
             shares: [Share {
                 force: Vector3::zeros(),
                 percent: 0.0,
             }; ARMS],
             u_scratch: [0.0; DOF],
+            jac: [nalgebra::SMatrix::zeros(); ARMS],
         })
+    }
+
+    /// The same plant with the payload hanging on `ropes` instead of held
+    /// (the split is then unused).
+    pub fn with_ropes(mut self, ropes: Ropes) -> PerturbedPlant {
+        self.ropes = Some(ropes);
+        self
+    }
+
+    /// The ropes the payload hangs on, if it does.
+    pub fn ropes(&self) -> Option<&Ropes> {
+        self.ropes.as_ref()
     }
 
     /// The plant's robot model.
@@ -143,9 +164,91 @@ impl PerturbedPlant {
         &self.payload
     }
 
+    /// The payload's state at rest below the grippers at posture `q` (on the
+    /// ropes; the zero state when it is held: it has no states then).
+    pub fn payload_at_rest(&mut self, q: &Joints) -> Result<PayloadState> {
+        let Some(ropes) = self.ropes else {
+            return Ok(PayloadState::default());
+        };
+        let grip = self.end_effectors(q)?;
+        Ok(PayloadState {
+            p: ropes.hanging(&grip, &self.robot.gravity)?,
+            v: nalgebra::Vector3::zeros(),
+        })
+    }
+
+    /// Positions and velocities of the grippers at `state` (the model updated
+    /// there, the Jacobians in `self.jac`).
+    fn grippers(&mut self, state: &State) -> Result<[[Vector3<f64>; ARMS]; 2]> {
+        self.robot
+            .update(&mut self.data, state.q.as_slice(), state.qd.as_slice())?;
+        let mut p = [Vector3::zeros(); ARMS];
+        let mut v = [Vector3::zeros(); ARMS];
+        for e in 0..ARMS {
+            p[e] = self.robot.ee_pose(&self.data, e)?.translation;
+            self.robot.jacobian_into(&self.data, e, &mut self.jac[e])?;
+            v[e] = self.jac[e].fixed_rows::<3>(0) * state.qd;
+        }
+        Ok([p, v])
+    }
+
+    /// The forces the payload on its ropes exerts on the grippers at the arms'
+    /// `state` and the payload's (what wrist force sensors measure); `None`
+    /// when the payload is held.
+    pub fn grip_forces(
+        &mut self,
+        state: &State,
+        payload: &PayloadState,
+    ) -> Result<Option<[Vector3<f64>; ARMS]>> {
+        let Some(ropes) = self.ropes else {
+            return Ok(None);
+        };
+        let [p, v] = self.grippers(state)?;
+        Ok(Some(
+            ropes.forces(&p, &v, payload).on_grippers(self.payload.mass),
+        ))
+    }
+
+    /// `q_ddot` of eq (39) under the applied torques `tau` and the payload's
+    /// acceleration: with ropes, the rope forces at the arms' `state` and the
+    /// `payload`'s; held, as [`PerturbedPlant::acceleration`] (the payload's
+    /// acceleration is then zero: it has no states).
+    pub fn rates(
+        &mut self,
+        state: &State,
+        payload: &PayloadState,
+        tau: &Joints,
+        reference: &Reference,
+        qdd: &mut Joints,
+        payload_acceleration: &mut Vector3<f64>,
+    ) -> Result<()> {
+        let Some(ropes) = self.ropes else {
+            *payload_acceleration = Vector3::zeros();
+            return self.acceleration(state, tau, reference, qdd);
+        };
+        let [p, v] = self.grippers(state)?;
+        let rope = ropes.forces(&p, &v, payload);
+        *payload_acceleration = rope.payload_acceleration(&self.robot.gravity);
+        let forces = rope.on_grippers(self.payload.mass);
+        let total_force: Vector3<f64> = forces.iter().sum();
+        let total_sq = total_force.norm_squared();
+        for (share, f) in self.shares.iter_mut().zip(forces) {
+            *share = Share {
+                force: f,
+                percent: if total_sq > 0.0 {
+                    100.0 * f.dot(&total_force) / total_sq
+                } else {
+                    0.0
+                },
+            };
+        }
+        self.apply_shares(tau, qdd)
+    }
+
     /// `q_ddot` of eq (39) under the applied torques `tau`, the payload's
     /// forces included (`reference` gives the object's desired motion and the
-    /// desired joint accelerations the split uses).
+    /// desired joint accelerations the split uses). A payload on ropes has
+    /// states of its own: [`PerturbedPlant::rates`].
     pub fn acceleration(
         &mut self,
         state: &State,
@@ -153,9 +256,15 @@ impl PerturbedPlant {
         reference: &Reference,
         qdd: &mut Joints,
     ) -> Result<()> {
+        if self.ropes.is_some() {
+            return Err(crate::error::invalid(
+                "payload.attachment",
+                "held (the payload on ropes has states of its own: PerturbedPlant::rates)",
+                "ropes",
+            ));
+        }
         self.robot
             .update(&mut self.data, state.q.as_slice(), state.qd.as_slice())?;
-        let mut total = *tau;
         let wrench = self.payload.wrench_on_arms(
             &self.robot.gravity,
             &reference.object_acceleration,
@@ -183,12 +292,21 @@ impl PerturbedPlant {
             LoadSplit::Equal => equal_shares(&wrench, &mut self.shares),
         }
         for e in 0..ARMS {
+            self.robot.jacobian_into(&self.data, e, &mut self.jac[e])?;
+        }
+        self.apply_shares(tau, qdd)
+    }
+
+    /// Forward dynamics under `tau` and the forces of `self.shares` at the
+    /// grippers (the model and `self.jac` at the current state).
+    fn apply_shares(&mut self, tau: &Joints, qdd: &mut Joints) -> Result<()> {
+        let mut total = *tau;
+        for e in 0..ARMS {
             let chain = &self.robot.chains[e];
             let f = self.shares[e].force;
+            let jac = &self.jac[e];
             // tau += J^T f: column k of the position Jacobian is the
             // velocity of the end-effector point for joint k.
-            let mut jac = nalgebra::SMatrix::<f64, 6, DOF>::zeros();
-            self.robot.jacobian_into(&self.data, e, &mut jac)?;
             for &k in &chain.joints {
                 total[k] += jac[(0, k)] * f.x + jac[(1, k)] * f.y + jac[(2, k)] * f.z;
             }

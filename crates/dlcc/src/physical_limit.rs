@@ -17,7 +17,14 @@
 //!   grippers, so `u = u_opt(t; m) + s b(t)` with `b = -J_R^T e + J_L^T e`,
 //!   and the largest `m` at an instant is a two-variable linear programme
 //!   (solved exactly by its vertices, [`max_payload_lp`]): the upper bound of
-//!   every split, whatever the controllers command.
+//!   every split, whatever the controllers command;
+//! - [`LimitModel::Ropes`]: the payload hangs on ropes ([`crate::rope`]) from
+//!   grippers that follow the path exactly, and swings: its motion is
+//!   integrated along the path (RK4 at a quarter of the sampling step, at
+//!   most 0.25 ms) from rest below the start, and the arms carry the rope
+//!   forces `f_i(t)` instead of a split of eq (40). The rope law makes the
+//!   payload's motion the same at every mass and the forces `m` times a
+//!   function of it, so they too are linear in `m`.
 //!
 //! With `u(t; m) = u_0(t) + m u_1(t)` each joint at each instant bounds `m` by
 //! the torque-speed envelope at the desired speed; the smallest bound over
@@ -30,9 +37,10 @@ use scout_dyn::{equal_shares, Balance, LoadDistribution, Payload, Robot, Share};
 
 use crate::error::{DlccError, Result};
 use crate::path::JointReference;
+use crate::rope::{PayloadState, Ropes};
 
 /// How the payload's wrench reaches the grippers, for [`physical_limit`].
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum LimitModel {
     /// The optimal distribution of eqs (43)-(46).
     Optimal,
@@ -40,6 +48,8 @@ pub enum LimitModel {
     Equal,
     /// The optimal distribution plus the best internal force at each instant.
     BestInternalForce,
+    /// The payload swinging on these ropes.
+    Ropes(Ropes),
 }
 
 /// The physical limit and where it binds.
@@ -111,8 +121,38 @@ pub fn perfect_tracking_torques(
     }; ARMS];
     let mut jac = [SMatrix::<f64, 6, DOF>::zeros(); ARMS];
     let zero = Vector6::zeros();
+    // With ropes: the payload's state per kg, from rest below the start.
+    let mut swing = match model {
+        LimitModel::Ropes(ropes) => {
+            let (p, _) = grippers_at(plant_robot, reference, 0.0, &mut data, &mut ref_data)?;
+            Some(PayloadState {
+                p: ropes.hanging(&p, &plant_robot.gravity)?,
+                v: Vector3::zeros(),
+            })
+        }
+        _ => None,
+    };
+    let mut t_swing = 0.0;
     for k in 0..=samples {
         let t = (k as f64 * step).min(duration);
+        if let (LimitModel::Ropes(ropes), Some(x)) = (model, swing.as_mut()) {
+            let dt = t - t_swing;
+            let n = (dt / ROPE_SUBSTEP.min(step / 4.0)).ceil() as usize;
+            for i in 0..n {
+                let h = dt / n as f64;
+                *x = swing_step(
+                    plant_robot,
+                    reference,
+                    &ropes,
+                    t_swing + i as f64 * h,
+                    x,
+                    h,
+                    &mut data,
+                    &mut ref_data,
+                )?;
+            }
+            t_swing = t;
+        }
         let r = reference.at_with(t, &mut ref_data)?;
         plant_robot.update(&mut data, r.q.as_slice(), r.qd.as_slice())?;
         let w1 = unit.wrench_on_arms(
@@ -160,16 +200,21 @@ pub fn perfect_tracking_torques(
                     b = -jt_f(&[e, -e]);
                 }
             }
+            LimitModel::Ropes(ropes) => {
+                u0 = rigid_body_torques(plant_robot, &mut data, &r.qd, &r.qdd)?;
+                let x = swing.unwrap_or_default();
+                let v: [Vector3<f64>; ARMS] =
+                    std::array::from_fn(|e| jac[e].fixed_rows::<3>(0) * r.qd);
+                let f = ropes
+                    .forces(&p, &v, &x)
+                    .on_grippers(1.0 + payload_deviation);
+                u1 = -jt_f(&f);
+            }
             LimitModel::Equal => {
                 // tau = M qdd + C qd + G + b(qd): the optimal split of a zero
                 // wrench returns tau less its internal force, so take the
                 // rigid-body terms and friction directly.
-                let mut tau = [0.0; DOF];
-                let mut tau_view = nalgebra::DVectorViewMut::from_slice(&mut tau, DOF);
-                plant_robot.rnea_into(&mut data, r.qdd.as_slice(), &mut tau_view)?;
-                for j in 0..DOF {
-                    u0[j] = tau[j] + plant_robot.friction[j].torque(r.qd[j]);
-                }
+                u0 = rigid_body_torques(plant_robot, &mut data, &r.qd, &r.qdd)?;
                 equal_shares(&w1, &mut shares);
                 u1 = -jt_f(&[shares[0].force, shares[1].force]);
             }
@@ -182,6 +227,82 @@ pub fn perfect_tracking_torques(
         visit(t, &InstantTorques { u0, u1, b, lo, hi });
     }
     Ok(())
+}
+
+/// The payload's integration step along the path with ropes (s): the plant
+/// step of the simulations.
+const ROPE_SUBSTEP: f64 = 2.5e-4;
+
+/// `M qdd + C qd + G + b(qd)` at the state `data` was updated to.
+fn rigid_body_torques(
+    robot: &Robot,
+    data: &mut scout_dyn::Data,
+    qd: &Joints,
+    qdd: &Joints,
+) -> Result<Joints> {
+    let mut tau = [0.0; DOF];
+    let mut tau_view = nalgebra::DVectorViewMut::from_slice(&mut tau, DOF);
+    robot.rnea_into(data, qdd.as_slice(), &mut tau_view)?;
+    Ok(Joints::from_fn(|j, _| {
+        tau[j] + robot.friction[j].torque(qd[j])
+    }))
+}
+
+/// Positions and velocities of both grippers.
+type GripMotion = ([Vector3<f64>; ARMS], [Vector3<f64>; ARMS]);
+
+/// Positions and velocities of the grippers following the path exactly at `t`.
+fn grippers_at(
+    robot: &Robot,
+    reference: &JointReference,
+    t: f64,
+    data: &mut scout_dyn::Data,
+    ref_data: &mut scout_dyn::Data,
+) -> Result<GripMotion> {
+    let r = reference.at_with(t.min(reference.path().duration()), ref_data)?;
+    robot.update(data, r.q.as_slice(), r.qd.as_slice())?;
+    let mut p = [Vector3::zeros(); ARMS];
+    let mut v = [Vector3::zeros(); ARMS];
+    let mut jac = SMatrix::<f64, 6, DOF>::zeros();
+    for e in 0..ARMS {
+        p[e] = robot.ee_pose(data, e)?.translation;
+        robot.jacobian_into(data, e, &mut jac)?;
+        v[e] = jac.fixed_rows::<3>(0) * r.qd;
+    }
+    Ok((p, v))
+}
+
+/// One RK4 step of the payload on `ropes` below grippers following the path.
+#[allow(clippy::too_many_arguments)]
+fn swing_step(
+    robot: &Robot,
+    reference: &JointReference,
+    ropes: &Ropes,
+    t: f64,
+    x: &PayloadState,
+    h: f64,
+    data: &mut scout_dyn::Data,
+    ref_data: &mut scout_dyn::Data,
+) -> Result<PayloadState> {
+    let mut rate = |t: f64, x: &PayloadState| -> Result<PayloadState> {
+        let (p, v) = grippers_at(robot, reference, t, data, ref_data)?;
+        Ok(PayloadState {
+            p: x.v,
+            v: ropes.forces(&p, &v, x).payload_acceleration(&robot.gravity),
+        })
+    };
+    let add = |k: &PayloadState, s: f64| PayloadState {
+        p: x.p + k.p * s,
+        v: x.v + k.v * s,
+    };
+    let k1 = rate(t, x)?;
+    let k2 = rate(t + h / 2.0, &add(&k1, h / 2.0))?;
+    let k3 = rate(t + h / 2.0, &add(&k2, h / 2.0))?;
+    let k4 = rate(t + h, &add(&k3, h))?;
+    Ok(PayloadState {
+        p: x.p + (k1.p + k2.p * 2.0 + k3.p * 2.0 + k4.p) * (h / 6.0),
+        v: x.v + (k1.v + k2.v * 2.0 + k3.v * 2.0 + k4.v) * (h / 6.0),
+    })
 }
 
 /// Computes the [`PhysicalLimit`] of `plant_robot` (the plant model: deviations

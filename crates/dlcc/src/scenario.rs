@@ -19,6 +19,7 @@ use crate::path::JointReference;
 use crate::perturbed_plant::{Deviations, PerturbedPlant};
 use crate::physical_limit::{physical_limit, LimitModel, PhysicalLimit};
 use crate::record::TrialRecord;
+use crate::rope::Ropes;
 use crate::search::{search, SearchGrid, SearchResult};
 use crate::simulate::{simulate, Outcome, SimSettings, StopRule, Timing, TimingKind, TorqueRule};
 
@@ -168,22 +169,41 @@ impl Scenario {
     /// The plant carrying `mass` kg (as weighed; the plant applies its
     /// payload deviation).
     pub fn plant(&self, mass: f64) -> Result<PerturbedPlant> {
-        PerturbedPlant::new(
+        let plant = PerturbedPlant::new(
             &self.robot,
             &self.deviations,
             mass,
             &self.settings.load_weights,
             self.plant_split(),
-        )
+        )?;
+        Ok(match self.ropes()? {
+            Some(ropes) => plant.with_ropes(ropes),
+            None => plant,
+        })
     }
 
-    /// How the plant splits the payload between the grippers: a rigid grasp
-    /// transmits what the distribution commands, `halved` always halves.
+    /// How the plant splits a held payload between the grippers: a rigid
+    /// grasp transmits what the distribution commands, `halved` always halves
+    /// (unused with ropes: the rope forces follow from the payload's motion).
     pub fn plant_split(&self) -> LoadSplit {
         match self.config.payload.attachment {
             Attachment::Rigid => self.settings.load_split,
-            Attachment::Halved => LoadSplit::Equal,
+            Attachment::Halved | Attachment::Ropes => LoadSplit::Equal,
         }
+    }
+
+    /// The ropes with `attachment = "ropes"`: `payload.rope_length`, tied to
+    /// the payload at its grip offsets moved by `payload.rope_attachments`.
+    pub fn ropes(&self) -> Result<Option<Ropes>> {
+        let p = &self.config.payload;
+        if p.attachment != Attachment::Ropes {
+            return Ok(None);
+        }
+        let grips = &self.config.path.grip_offsets;
+        let anchors = std::array::from_fn(|i| {
+            nalgebra::Vector3::from(grips[i]) + nalgebra::Vector3::from(p.rope_attachments[i])
+        });
+        Ropes::new(p.rope_length, anchors).map(Some)
     }
 
     /// The controllers the configuration asks for.
@@ -295,6 +315,9 @@ impl Scenario {
     /// The physical limit of the plant on this path (its attachment and
     /// distribution).
     pub fn physical_limit(&self) -> Result<PhysicalLimit> {
+        if let Some(ropes) = self.ropes()? {
+            return self.physical_limit_of(LimitModel::Ropes(ropes));
+        }
         self.physical_limit_of(match self.plant_split() {
             LoadSplit::Optimal => LimitModel::Optimal,
             LoadSplit::Equal => LimitModel::Equal,

@@ -23,13 +23,13 @@
 //! in the continuous loop).
 
 use nalgebra::{Const, SVector};
-use osmc::nominal::StateMatrix;
 use osmc::{Controller, Joints, Reference, State, StepOutput, ARMS, DOF, STATES};
 
 use crate::error::{ControlFailure, DlccError, Result};
 use crate::path::JointReference;
 use crate::perturbed_plant::PerturbedPlant;
 use crate::record::{BindingLimit, StepRecord};
+use crate::rope::PayloadState;
 
 /// When and how often the controller runs.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -212,13 +212,27 @@ impl SimSettings {
     }
 }
 
-/// The closed loop's state `[q; q_dot]`.
-type StateVector = SVector<f64, STATES>;
+/// The states of a payload on ropes: position and velocity of its centre.
+const PAYLOAD_STATES: usize = 6;
+/// Entries of [`StateVector`].
+const PLANT_STATES: usize = STATES + PAYLOAD_STATES;
+/// The closed loop's state `[q; q_dot; p; v]`: the arms' and, with ropes,
+/// the payload's (zero and constant when it is held).
+type StateVector = SVector<f64, PLANT_STATES>;
+/// The Rosenbrock matrix on [`StateVector`].
+type PlantMatrix = nalgebra::SMatrix<f64, PLANT_STATES, PLANT_STATES>;
 
 fn split(y: &StateVector) -> State {
     State {
         q: y.fixed_rows::<DOF>(0).into_owned(),
         qd: y.fixed_rows::<DOF>(DOF).into_owned(),
+    }
+}
+
+fn payload_of(y: &StateVector) -> PayloadState {
+    PayloadState {
+        p: y.fixed_rows::<3>(STATES).into_owned(),
+        v: y.fixed_rows::<3>(STATES + 3).into_owned(),
     }
 }
 
@@ -237,9 +251,13 @@ impl Loop<'_> {
         crate::stepper::reference_at(self.reference, t, &mut self.reference_data)
     }
 
-    /// Runs the controller at `(t, x)` (recomputing the gain if `update`).
-    fn control(&mut self, t: f64, x: &State, update: bool) -> Result<()> {
-        let r = self.reference(t)?;
+    /// Runs the controller at `(t, y)` (recomputing the gain if `update`),
+    /// with the rope forces measured at the grippers when the payload hangs
+    /// on ropes.
+    fn control(&mut self, t: f64, y: &StateVector, update: bool) -> Result<()> {
+        let x = &split(y);
+        let mut r = self.reference(t)?;
+        r.grip_forces = self.plant.grip_forces(x, &payload_of(y))?;
         let result = if update {
             self.controller.step(t, x, &r, &mut self.out)
         } else {
@@ -257,14 +275,21 @@ impl Loop<'_> {
     }
 
     /// Plant derivative under the torque of the last `control`.
-    fn plant_rate(&mut self, t: f64, x: &State) -> Result<StateVector> {
+    fn plant_rate(&mut self, t: f64, y: &StateVector) -> Result<StateVector> {
         let mut qdd = Joints::zeros();
+        let mut payload_acceleration = nalgebra::Vector3::zeros();
         let tau = self.out.torque;
         let r = self.reference_now;
-        self.plant.acceleration(x, &tau, &r, &mut qdd)?;
+        let x = split(y);
+        let payload = payload_of(y);
+        self.plant
+            .rates(&x, &payload, &tau, &r, &mut qdd, &mut payload_acceleration)?;
         let mut d = StateVector::zeros();
         d.fixed_rows_mut::<DOF>(0).copy_from(&x.qd);
         d.fixed_rows_mut::<DOF>(DOF).copy_from(&qdd);
+        d.fixed_rows_mut::<3>(STATES).copy_from(&payload.v);
+        d.fixed_rows_mut::<3>(STATES + 3)
+            .copy_from(&payload_acceleration);
         if !d.iter().all(|v| v.is_finite()) {
             return Err(DlccError::Diverged {
                 t,
@@ -276,9 +301,19 @@ impl Loop<'_> {
 
     /// Closed-loop derivative: controller (gain held) then plant.
     fn closed_rate(&mut self, t: f64, y: &StateVector) -> Result<StateVector> {
-        let x = split(y);
-        self.control(t, &x, false)?;
-        self.plant_rate(t, &x)
+        self.control(t, y, false)?;
+        self.plant_rate(t, y)
+    }
+
+    /// How many entries of [`StateVector`] move: the arms' and, with ropes,
+    /// the payload's.
+    fn moving_states(&self) -> usize {
+        STATES
+            + if self.plant.ropes().is_some() {
+                PAYLOAD_STATES
+            } else {
+                0
+            }
     }
 }
 
@@ -450,6 +485,8 @@ pub fn simulate(
     let mut y = StateVector::zeros();
     y.fixed_rows_mut::<DOF>(0).copy_from(&r0.q);
     y.fixed_rows_mut::<DOF>(DOF).copy_from(&r0.qd);
+    let rest = plant.payload_at_rest(&r0.q)?;
+    y.fixed_rows_mut::<3>(STATES).copy_from(&rest.p);
     let data = plant.robot().data();
     let mut monitor = Monitor {
         settings,
@@ -491,7 +528,7 @@ pub fn simulate(
             'periods: for k in 0..=periods {
                 let t = k as f64 * period;
                 let x = split(&y);
-                lp.control(t, &x, true)?;
+                lp.control(t, &y, true)?;
                 match monitor.observe(t, period, &x, &mut lp) {
                     Ok(Some(f)) => {
                         failure = Some(f);
@@ -531,7 +568,7 @@ pub fn simulate(
             'periods: for k in 0..=periods {
                 let t = k as f64 * gain_dt;
                 let x = split(&y);
-                lp.control(t, &x, true)?;
+                lp.control(t, &y, true)?;
                 match monitor.observe(t, gain_dt, &x, &mut lp) {
                     Ok(Some(f)) => {
                         failure = Some(f);
@@ -569,10 +606,10 @@ pub fn simulate(
 
 /// Classical RK4 on the plant with the held torque of the last control.
 fn rk4(lp: &mut Loop<'_>, t: f64, y: &StateVector, h: f64) -> Result<StateVector> {
-    let k1 = lp.plant_rate(t, &split(y))?;
-    let k2 = lp.plant_rate(t + h / 2.0, &split(&(y + k1 * (h / 2.0))))?;
-    let k3 = lp.plant_rate(t + h / 2.0, &split(&(y + k2 * (h / 2.0))))?;
-    let k4 = lp.plant_rate(t + h, &split(&(y + k3 * h)))?;
+    let k1 = lp.plant_rate(t, y)?;
+    let k2 = lp.plant_rate(t + h / 2.0, &(y + k1 * (h / 2.0)))?;
+    let k3 = lp.plant_rate(t + h / 2.0, &(y + k2 * (h / 2.0)))?;
+    let k4 = lp.plant_rate(t + h, &(y + k3 * h))?;
     Ok(y + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0))
 }
 
@@ -586,17 +623,17 @@ fn rosenbrock_matrix(
     t: f64,
     y: &StateVector,
     h: f64,
-) -> Result<nalgebra::LU<f64, Const<STATES>, Const<STATES>>> {
+) -> Result<nalgebra::LU<f64, Const<PLANT_STATES>, Const<PLANT_STATES>>> {
     let f0 = lp.closed_rate(t, y)?;
-    let mut jac = StateMatrix::zeros();
-    for j in 0..STATES {
+    let mut jac = PlantMatrix::zeros();
+    for j in 0..lp.moving_states() {
         let delta = 1e-7 * y[j].abs().max(1e-2);
         let mut yp = *y;
         yp[j] += delta;
         let fj = lp.closed_rate(t, &yp)?;
         jac.set_column(j, &((fj - f0) / delta));
     }
-    let w = StateMatrix::identity() - jac * (ROS2_GAMMA * h);
+    let w = PlantMatrix::identity() - jac * (ROS2_GAMMA * h);
     let lu = w.lu();
     if !lu.is_invertible() {
         return Err(DlccError::Diverged {
@@ -612,7 +649,7 @@ fn rosenbrock_matrix(
 /// `y_next = y + h (3/2 k1 + 1/2 k2)`, `W = I - gamma h J`.
 fn ros2(
     lp: &mut Loop<'_>,
-    w: &nalgebra::LU<f64, Const<STATES>, Const<STATES>>,
+    w: &nalgebra::LU<f64, Const<PLANT_STATES>, Const<PLANT_STATES>>,
     t: f64,
     y: &StateVector,
     h: f64,

@@ -198,6 +198,12 @@ named_enum! {
         /// whatever the controllers command: no internal force (the textbook
         /// baseline).
         Halved = "halved",
+        /// Each gripper holds a rope (`rope_length`, tied to the payload at
+        /// `rope_attachments`) from which the payload hangs and swings: its
+        /// own states, tension only, along the rope (the paper's experiment,
+        /// section 6). The controllers feed forward the rope forces measured
+        /// at the grippers instead of a model of the load.
+        Ropes = "ropes",
     }
 }
 
@@ -233,6 +239,15 @@ section! {
         attachment: Attachment = Attachment::Rigid;
         /// How its wrench is split between the arms.
         distribution: Distribution = Distribution::Optimal;
+        /// Unstretched length of each rope with `attachment = "ropes"` (m).
+        rope_length: f64 = 0.2, range Positive;
+        /// Where each rope is tied to the payload with `attachment = "ropes"`,
+        /// right then left: the offset (world axes, m) from the point of the
+        /// payload its gripper would hold (`path.grip_offsets`). The default
+        /// hangs both ropes vertically; `[[0, 0.15, 0], [0, -0.15, 0]]` ties
+        /// both at the centre of the default path's payload (a V of ropes).
+        #[serde(deserialize_with = "fixed_len::rows")]
+        rope_attachments: [[f64; 3]; 2] = [[0.0; 3]; 2], range Finite;
     }
 }
 

@@ -5,7 +5,7 @@
 use nalgebra::Vector3;
 
 use super::schema::Section;
-use super::{Config, ControlTiming, PathKind};
+use super::{Attachment, Config, ControlTiming, PathKind};
 use crate::error::{invalid, Result};
 use crate::path::{Path, ZPath};
 
@@ -19,6 +19,14 @@ pub(crate) struct Relation {
     pub requirement: fn(&Config) -> String,
     /// The key's value when the relation does not hold.
     pub violated: fn(&Config) -> Option<f64>,
+}
+
+/// Half the distance between the rope attachments: the shortest ropes that
+/// reach a payload held at its grip offsets (the grippers keep them on the
+/// desired path).
+fn rope_reach(c: &Config) -> f64 {
+    let a = &c.payload.rope_attachments;
+    0.5 * (Vector3::from(a[1]) - Vector3::from(a[0])).norm()
 }
 
 /// The relations, checked in order after every key's own ranges.
@@ -37,6 +45,21 @@ pub(crate) const RELATIONS: &[Relation] = &[
             let per = 1.0 / (s.control_rate * s.plant_step);
             let whole = per.round() >= 1.0 && (per - per.round()).abs() <= 1e-6 * per;
             (s.control != ControlTiming::Continuous && !whole).then_some(s.control_rate)
+        },
+    },
+    Relation {
+        key: "payload.rope_length",
+        requirement: |c| {
+            format!(
+                "> half the distance between the two payload.rope_attachments = {} m with payload.attachment = \"{}\", so that both ropes reach the payload",
+                rope_reach(c),
+                Attachment::Ropes
+            )
+        },
+        violated: |c| {
+            let p = &c.payload;
+            (p.attachment == Attachment::Ropes && p.rope_length <= rope_reach(c))
+                .then_some(p.rope_length)
         },
     },
     Relation {
