@@ -274,6 +274,22 @@ pub enum ModelError {
         /// Final position error.
         residual: f64,
     },
+    /// One gripper asked to balance a moment about a point other than its
+    /// own: a single point contact transmits a force only.
+    #[error(
+        "a single gripper ('{end_effector}') holds the payload at one point and cannot balance \
+         a moment: {moment} N m stays unbalanced about the object point, {distance} m from the \
+         gripper; use Balance::Force, or take the moment about the gripper \
+         (scout_dyn::grip_centre) with a point-mass payload"
+    )]
+    SingleGripperMoment {
+        /// The gripper's end-effector link.
+        end_effector: String,
+        /// Distance from the gripper to the object point (m).
+        distance: f64,
+        /// Size of the moment left unbalanced (N m).
+        moment: f64,
+    },
     /// A matrix that must be invertible is not (numerically).
     #[error("{what} is singular or not positive definite")]
     Singular {

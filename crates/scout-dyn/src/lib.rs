@@ -63,7 +63,8 @@ pub use error::ModelError;
 pub use friction::Friction;
 pub use ik::{Elbow, IkMethod, IkSolution};
 pub use load_distribution::{
-    centre_on_grip_line, equal_shares, Balance, LoadDistribution, LoadSplit, Payload, Share,
+    centre_on_grip_line, equal_shares, grip_centre, Balance, LoadDistribution, LoadSplit, Payload,
+    Share,
 };
 pub use model::{Body, Chain, InertiaNote, JointKind, LockReason, LockedJoint, Robot, GRAVITY};
 pub use scout::{SCOUT_END_EFFECTORS, SCOUT_FRICTION, SCOUT_URDF};

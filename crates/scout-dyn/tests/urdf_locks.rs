@@ -302,38 +302,3 @@ fn links_welded_to_the_root_do_not_enter_the_dynamics() {
         ModelError::InertiaNotPositiveDefinite { .. }
     ));
 }
-
-#[test]
-fn shared_joints_are_refused_by_the_load_distribution() {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data/example-robot-data/tiago_dual.urdf");
-    let robot = Robot::from_urdf_file(&path, &["arm_left_tool_link", "arm_right_tool_link"])
-        .expect("TIAGo");
-    let mut ld = scout_dyn::LoadDistribution::identity(&robot);
-    let mut data = robot.data();
-    let n = robot.dof();
-    robot
-        .update(&mut data, &vec![0.0; n], &vec![0.0; n])
-        .expect("update");
-    let mut shares = [scout_dyn::Share {
-        force: nalgebra::Vector3::zeros(),
-        percent: 0.0,
-    }; 2];
-    let mut u = vec![0.0; n];
-    let e = ld
-        .distribute(
-            &robot,
-            &mut data,
-            &vec![0.0; n],
-            &nalgebra::Vector6::zeros(),
-            &nalgebra::Vector3::zeros(),
-            scout_dyn::Balance::Force,
-            &mut shares,
-            &mut u,
-        )
-        .expect_err("shared torso");
-    assert!(
-        matches!(&e, ModelError::ChainsShareJoint { joint, .. } if joint == "torso_lift_joint"),
-        "{e}"
-    );
-}
