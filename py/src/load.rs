@@ -89,9 +89,10 @@ impl Payload {
     }
 }
 
-/// The optimal split of a payload's wrench between the arms of `robot`,
-/// eqs (43)-(46), with one weight `Qbar_i` (d_i x d_i, symmetric positive
-/// definite) per chain; `None`: identity (Table IV).
+/// The optimal split of a payload's wrench between the grippers of `robot`,
+/// eqs (39)-(46) (chains sharing a joint solved as one problem), with one
+/// weight `Qbar_i` (d_i x d_i, symmetric positive definite) per chain;
+/// `None`: identity (Table IV).
 #[pyclass(module = "cooparm._core", name = "LoadDistribution", frozen)]
 pub(crate) struct LoadDistribution {
     robot: scout_dyn::Robot,

@@ -230,6 +230,8 @@ pub struct LoadDistribution {
     tau: Vec<f64>,
     /// RNEA output of [`LoadDistribution::distribute`].
     tau_rb: Vec<f64>,
+    /// The grippers' positions `p_i` of the step.
+    grippers: Vec<Vector3<f64>>,
     /// The whole-robot workspace, when the chains share joints or it is asked.
     coupled: Option<Coupled>,
 }
@@ -279,6 +281,7 @@ impl Coupled {
     fn forces(
         &mut self,
         tau: &[f64],
+        grippers: &[Vector3<f64>],
         robot: &Robot,
         data: &Data,
         wrench: &Vector6<f64>,
@@ -291,7 +294,7 @@ impl Coupled {
         let m = 3 * robot.chains.len();
         cp.j.fill(0.0);
         for (c, chain) in robot.chains.iter().enumerate() {
-            let p = robot.ee_pose(data, c)?.translation;
+            let p = grippers[c];
             for &k in &chain.joints {
                 let col = jacobian_column(data, k, &p);
                 for r in 0..3 {
@@ -329,8 +332,7 @@ impl Coupled {
         // A^T: column r < 3 picks force axis r of every gripper, column
         // 3 + r row r of (p_i - p_obj) x.
         cp.x.fill(0.0);
-        for c in 0..robot.chains.len() {
-            let p = robot.ee_pose(data, c)?.translation;
+        for (c, p) in grippers.iter().enumerate() {
             let rx = (p - object).cross_matrix();
             for r in 0..3 {
                 cp.x[(3 * c + r, r)] = 1.0;
@@ -346,8 +348,7 @@ impl Coupled {
             cholesky_solve_in_place(&cp.h, cp.x.column_mut(col));
         }
         cholesky_solve_in_place(&cp.h, cp.y.column_mut(0));
-        for c in 0..robot.chains.len() {
-            let p = robot.ee_pose(data, c)?.translation;
+        for (c, p) in grippers.iter().enumerate() {
             let rx = (p - object).cross_matrix();
             // A_i = [I; rx] applied to the 3 rows of gripper i.
             for col in 0..6 {
@@ -372,7 +373,7 @@ impl Coupled {
         // Symmetric up to rounding; make it exactly so for the eigen-solve.
         let s = (s + s.transpose()) * 0.5;
         rhs -= wrench;
-        let gamma = multiplier(robot, data, object, balance, &s, &rhs)?;
+        let gamma = multiplier(grippers, object, balance, &s, &rhs)?;
         // f = H^-1 g - H^-1 A^T gamma.
         for (c, share) in shares.iter_mut().enumerate() {
             let mut f = Vector3::zeros();
@@ -469,6 +470,7 @@ impl LoadDistribution {
             g: vec![Vector3::zeros(); e],
             tau: vec![0.0; robot.dof()],
             tau_rb: vec![0.0; robot.dof()],
+            grippers: vec![Vector3::zeros(); e],
         }
     }
 
@@ -531,6 +533,7 @@ impl LoadDistribution {
         check_len("tau_rb", tau_rb.len(), n)?;
         check_len("load-distribution workspace", self.tau.len(), n)?;
         check_len("load-distribution weights", self.weights.len(), e)?;
+        check_len("load-distribution workspace", self.grippers.len(), e)?;
         for (w, c) in self.weights.iter().zip(&robot.chains) {
             check_len("load-distribution weight rows", w.nrows(), c.dof())?;
         }
@@ -551,11 +554,23 @@ impl LoadDistribution {
         for k in 0..n {
             self.tau[k] = tau_rb[k] + robot.friction[k].torque(data.qd[k]);
         }
+        for c in 0..e {
+            self.grippers[c] = robot.ee_pose(data, c)?.translation;
+        }
         if e == 1 {
             // The force balance alone fixes the single gripper's force.
             shares[0].force = Vector3::new(wrench[0], wrench[1], wrench[2]);
         } else if let Some(cp) = self.coupled.as_mut() {
-            cp.forces(&self.tau, robot, data, wrench, object, balance, shares)?;
+            cp.forces(
+                &self.tau,
+                &self.grippers,
+                robot,
+                data,
+                wrench,
+                object,
+                balance,
+                shares,
+            )?;
         } else {
             self.per_chain_forces(robot, data, wrench, object, balance, shares)?;
         }
@@ -575,7 +590,7 @@ impl LoadDistribution {
         let mut s = Matrix6::<f64>::zeros();
         let mut rhs = Vector6::<f64>::zeros();
         for (c, chain) in robot.chains.iter().enumerate() {
-            let p = robot.ee_pose(data, c)?.translation;
+            let p = self.grippers[c];
             // H = J Qbar J^T and g = J Qbar tau over the chain's columns.
             let q = &self.weights[c];
             let mut h = Matrix3::zeros();
@@ -609,11 +624,10 @@ impl LoadDistribution {
             rhs += a_mat * hg;
         }
         rhs -= wrench;
-        let gamma = multiplier(robot, data, object, balance, &s, &rhs)?;
+        let gamma = multiplier(&self.grippers, object, balance, &s, &rhs)?;
         let gamma_f = Vector3::new(gamma[0], gamma[1], gamma[2]);
         let gamma_n = Vector3::new(gamma[3], gamma[4], gamma[5]);
-        for c in 0..robot.chains.len() {
-            let p = robot.ee_pose(data, c)?.translation;
+        for (c, p) in self.grippers.iter().enumerate() {
             let r = (p - object).cross_matrix();
             let at_gamma = gamma_f + r.transpose() * gamma_n;
             shares[c].force = self.h_inv[c] * (self.g[c] - at_gamma);
@@ -641,7 +655,7 @@ impl LoadDistribution {
         // The size of the terms summed, for the rounding of the balance.
         let mut magnitude = wrench.norm();
         for (c, chain) in robot.chains.iter().enumerate() {
-            let p = robot.ee_pose(data, c)?.translation;
+            let p = self.grippers[c];
             let f = shares[c].force;
             let arm = (p - object).cross(&f);
             let term = Vector6::new(f.x, f.y, f.z, arm.x, arm.y, arm.z);
@@ -666,10 +680,9 @@ impl LoadDistribution {
         // and an unbalanced moment is of the order of the wrench itself.
         if balance == Balance::ForceAndMoment && balance_error.norm() > 1e-6 * (1.0 + magnitude) {
             if robot.chains.len() == 1 {
-                let p = robot.ee_pose(data, 0)?.translation;
                 return Err(ModelError::SingleGripperMoment {
                     end_effector: robot.chains[0].end_effector.clone(),
-                    distance: (p - object).norm(),
+                    distance: (self.grippers[0] - object).norm(),
                     moment: balance_error.norm(),
                 });
             }
@@ -686,8 +699,7 @@ impl LoadDistribution {
 /// [`Balance::Force`], where `S` is the sum of the grippers' compliances and
 /// positive definite).
 fn multiplier(
-    robot: &Robot,
-    data: &Data,
+    grippers: &[Vector3<f64>],
     object: &Vector3<f64>,
     balance: Balance,
     s: &Matrix6<f64>,
@@ -701,7 +713,7 @@ fn multiplier(
         })? * r3;
         return Ok(Vector6::new(gm.x, gm.y, gm.z, 0.0, 0.0, 0.0));
     }
-    if let Some(gm) = two_contact_multiplier(robot, data, object, s, rhs)? {
+    if let Some(gm) = two_contact_multiplier(grippers, object, s, rhs) {
         return Ok(gm);
     }
     // With grippers on one line the moment about that line cannot be
@@ -728,33 +740,30 @@ fn multiplier(
 /// gamma = rhs` by one Cholesky factorisation instead of an eigen-
 /// decomposition: `v^T gamma = v^T rhs' = 0` because `v^T S = 0`.
 fn two_contact_multiplier(
-    robot: &Robot,
-    data: &Data,
+    grippers: &[Vector3<f64>],
     object: &Vector3<f64>,
     s: &Matrix6<f64>,
     rhs: &Vector6<f64>,
-) -> Result<Option<Vector6<f64>>, ModelError> {
-    if robot.chains.len() != 2 {
-        return Ok(None);
-    }
-    let a = robot.ee_pose(data, 0)?.translation;
-    let b = robot.ee_pose(data, 1)?.translation;
+) -> Option<Vector6<f64>> {
+    let [a, b] = grippers else {
+        return None;
+    };
     let d = b - a;
     let len = d.norm();
     if len == 0.0 {
-        return Ok(None);
+        return None;
     }
     let e = d / len;
     // The object's distance from the line, against the grippers' spacing.
     let off = (object - a) - e * (object - a).dot(&e);
     if off.norm() > 1e-12 * len {
-        return Ok(None);
+        return None;
     }
     let v = Vector6::new(0.0, 0.0, 0.0, e.x, e.y, e.z);
     let sigma = s.trace() / 6.0;
     let m = s + v * v.transpose() * sigma;
     let r = rhs - v * v.dot(rhs);
-    Ok(m.cholesky().map(|c| c.solve(&r)))
+    m.cholesky().map(|c| c.solve(&r))
 }
 
 /// Inverse of a symmetric positive definite 3x3 matrix, `None` if it is not

@@ -338,7 +338,9 @@ class Payload:
         """Eq (40): ``[force; moment]`` (6,) the object exerts on the arms."""
 
 class LoadDistribution:
-    """The optimal split of eqs (43)-(46); one weight ``Qbar_i`` per chain (identity if None)."""
+    """The optimal split of eqs (39)-(46) between the N grippers (chains sharing a joint solved
+    as one problem, the shared joint weighted by every chain on it); one weight ``Qbar_i`` per
+    chain (identity if None)."""
     def __init__(self, robot: Robot, weights: Optional[Sequence[ArrayLike]] = None) -> None: ...
     def distribute(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, wrench: ArrayLike,
                    object_position: ArrayLike,
