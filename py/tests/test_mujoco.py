@@ -96,8 +96,12 @@ def test_bad_arguments_are_value_errors():
         cm.Plant(ctrl, 0.1, attachment="glue")
     with pytest.raises(cooparm.InvalidInputError, match="friction"):
         cm.Plant(ctrl, 0.1, friction="magic")
+    v_ropes = cooparm.Osmc({"payload": {"rope_attachments": [[0, 0.15, 0], [0, -0.15, 0]]}},
+                           payload=0.1)
     with pytest.raises(cooparm.InvalidInputError, match="rope_length"):
-        cm.Plant(ctrl, 0.1, attachment="ropes", rope_length=0.1)
+        cm.Plant(v_ropes, 0.1, attachment="ropes", rope_length=0.1)
+    with pytest.raises(cooparm.InvalidInputError, match="attachment"):
+        cm.Plant(cooparm.Osmc({"payload": {"attachment": "halved"}}), 0.1)
     with pytest.raises(cooparm.InvalidInputError, match="payload"):
         cm.Plant(ctrl, -1.0)
     with pytest.raises(ValueError, match="controller"):
@@ -154,8 +158,9 @@ def test_ropes_at_rest_carry_the_payload_weight():
     weight = plant.payload_mass * cooparm.GRAVITY
     tension = plant.rope_tensions()
     ee = plant.ee_positions()
-    centre = plant.payload_pose()[:3]
-    vertical = tension * (ee[:, 2] - centre[2]) / np.linalg.norm(ee - centre, axis=1)
+    ties = np.array([plant.data.site_xpos[plant.model.site(f"tie_{a}").id]
+                     for a in ("right", "left")])
+    vertical = tension * (ee[:, 2] - ties[:, 2]) / np.linalg.norm(ee - ties, axis=1)
     assert abs(vertical.sum() - weight) <= 0.01 * weight, (tension, weight)
     total = plant.grip_forces().sum(axis=0)
     assert np.all(np.abs(total[:2]) <= 0.01 * weight), total
@@ -260,13 +265,17 @@ def test_dlcc_coarse_bracket_matches_cooparm():
     assert theirs["sdre"]["trials"][0]["binding"] in ("torque", "error_tolerance", "numerical")
 
 
+#: Both ropes tied at the payload's centre: a V from the grippers.
+V_ROPES = {"payload": {"rope_attachments": [[0.0, 0.15, 0.0], [0.0, -0.15, 0.0]]}}
+
+
 def test_ropes_closed_loop_runs_away_and_stop_ends_the_run():
-    """The basket on ropes with OSMC fed forward the modelled split (not the
-    measured forces): it does not describe the ropes' inward pull and the
+    """The basket on a V of ropes with OSMC fed forward the modelled split
+    (not the measured forces): it does not describe the ropes' inward pull and the
     base joints run away (docs/reproduction.md). ``stop=True`` ends the run
     at the DLCC rules' first failure, the records up to it; without it the
-    failing control law is a SimulationError."""
-    run = cm.simulate(None, controller="osmc", payload=0.5, attachment="ropes", stop=True,
+    run goes on to the path's end, the arms far off it."""
+    run = cm.simulate(V_ROPES, controller="osmc", payload=0.5, attachment="ropes", stop=True,
                       feed_grip_forces=False)
     f = run["failure"]
     assert f is not None and f["binding"] in ("error_tolerance", "torque", "numerical"), f
@@ -275,9 +284,11 @@ def test_ropes_closed_loop_runs_away_and_stop_ends_the_run():
     assert run["ee_error_norm"][-1].max() > 0.01
     base = [0, 3]
     assert np.abs(run["q"][-1, base] - run["q_des"][-1, base]).max() > 0.02
-    with pytest.raises(cooparm.SimulationError):
-        cm.simulate(None, controller="osmc", payload=0.5, attachment="ropes",
-                    feed_grip_forces=False)
+    full = cm.simulate(V_ROPES, controller="osmc", payload=0.5, attachment="ropes",
+                       feed_grip_forces=False)
+    assert full["simulated_time"] == pytest.approx(
+        cooparm.default_config()["path"]["z"]["duration"])
+    assert full["ee_error_norm"].max() > 10 * run["ee_error_norm"][-1].max()
 
 
 def test_ropes_closed_loop_tracks_with_measured_grip_forces():
@@ -398,3 +409,26 @@ def test_both_searches_judge_trials_with_one_predicate():
     f = judged(m, run)
     assert run["failure"] is not None and f["index"] == len(run["t"]) - 1
     assert {k: f[k] for k in ("binding", "t", "place", "message")} == run["failure"]
+
+
+@pytest.mark.parametrize("ties", ["vertical", "V"])
+def test_ropes_both_plants_agree(ties):
+    """The basket (0.5 kg on 0.2 m ropes, tied below each gripper or both at
+    the centre) in cooparm's rope plant and in MuJoCo's tendons, both with
+    the controller fed the rope forces at the grippers: the largest E(t)
+    within 10 %, the traces within 20 % of the largest, and the ropes carry
+    the weight on average in both."""
+    config = {"payload": {"attachment": "ropes"}}
+    if ties == "V":
+        config["payload"].update(V_ROPES["payload"])
+    ours = cooparm.simulate(config, controller="osmc", payload=0.5, timing="sampled")
+    theirs = cm.simulate(config, controller="osmc", payload=0.5)
+    a = ours["ee_error_norm"].max()
+    b = theirs["ee_error_norm"].max()
+    assert abs(a - b) <= 0.10 * a, (a, b)
+    ours_trace = np.interp(theirs["t"], ours["t"], ours["ee_error_norm"].max(axis=1))
+    trace = np.abs(ours_trace - theirs["ee_error_norm"].max(axis=1)).max()
+    assert trace <= 0.20 * a, (trace, a)
+    weight = 0.5 * cooparm.GRAVITY
+    for z in (ours["load_force"][:, :, 2], theirs["grip_force"][:, :, 2]):
+        assert abs(-z.sum(axis=1).mean() - weight) < 0.02 * weight

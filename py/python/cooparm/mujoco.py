@@ -28,13 +28,19 @@ robot's URDF and the configuration:
   grip offset (the weld constraint without its orientation part: a 3-DOF arm
   cannot hold an orientation, and two full welds would leave the 6 joints
   and the payload's 6 degrees of freedom with 12 constraints, no motion);
-  ``attachment="ropes"``: the paper's basket, a spatial tendon from each
-  gripper to the payload's centre with an upper length limit
-  (``rope_length``), the payload hanging below the grippers; the
+  ``attachment="ropes"``: the paper's basket, a body that translates and
+  does not rotate (as cooparm's rope plant), a spatial tendon from each
+  gripper to its tie point on the payload (``payload.rope_attachments``,
+  offsets from the point the gripper would hold) with an upper length limit
+  (``payload.rope_length``), the payload hanging at rest below the grippers;
+  the
   controller is then fed the rope forces at the grippers at each control
   instant (``feed_grip_forces``), since its modelled split of eqs (40)-(46)
   describes a rigid grasp, not a hanging load;
-  ``attachment="none"``: no payload body (the arms alone);
+  ``attachment="none"``: no payload body (the arms alone). The attachment
+  and the ropes default to the configuration's ``[payload]`` keys;
+  ``"halved"`` is a split the arms' plant imposes, which a payload body
+  cannot, so it is refused here;
 * one torque actuator per joint, its command clipped to the eq-52 envelope
   at the joint speed of each MuJoCo step (the URDF's fixed ``effort`` range,
   which MuJoCo would apply as ``actuatorfrcrange``, and its joint limits are
@@ -72,7 +78,7 @@ except ImportError as e:  # pragma: no cover - exercised without the extra
 from . import ConfigLike, InvalidInputError, Osmc, Sdre, SimulationError, TrialMonitor, _core
 
 __all__ = [
-    "ATTACHMENTS", "FRICTION_MODELS", "INTEGRATORS", "POINT_LOAD_RADIUS", "DEFAULT_ROPE_LENGTH",
+    "ATTACHMENTS", "FRICTION_MODELS", "INTEGRATORS", "POINT_LOAD_RADIUS",
     "Plant", "simulate", "dlcc",
 ]
 
@@ -84,8 +90,6 @@ FRICTION_MODELS = ("native", "eq41")
 POINT_LOAD_RADIUS = 0.01
 # The mass (kg) of the rigidly held payload body at a payload of 0 kg.
 MASSLESS_PAYLOAD = 1e-6
-#: Length of each rope of ``attachment="ropes"`` (m).
-DEFAULT_ROPE_LENGTH = 0.2
 
 _ARM_NAMES = ("right", "left")
 #: MuJoCo's integrators by name.
@@ -122,6 +126,29 @@ def _spec_from_urdf(urdf: str) -> "_mj.MjSpec":
     return _mj.MjSpec.from_string(text)
 
 
+def _hanging_offset(reach: np.ndarray, length: float, gravity: np.ndarray) -> np.ndarray:
+    """Where a payload hangs at rest on two inextensible ropes of ``length``,
+    as an offset from the centre the grippers hold: rope ``i`` runs from its
+    gripper to a tie point ``reach[i]`` away from it (``grip offset - tie
+    point``, both from the payload's centre), so the payload's centre lies at
+    ``length`` from ``centre + reach[i]`` for both ropes, at the lowest such
+    point along gravity."""
+    down = gravity / np.linalg.norm(gravity)
+    d = reach[1] - reach[0]
+    dist = float(np.linalg.norm(d))
+    if dist <= 1e-12 * length:
+        return reach[0] + down * length
+    e = d / dist
+    x = 0.5 * dist
+    h2 = length ** 2 - x ** 2
+    side = down - e * float(e @ down)
+    if not (math.isfinite(length) and h2 > 0.0) or np.linalg.norm(side) <= 1e-9:
+        raise InvalidInputError(
+            f"rope_length must be longer than half the distance between the ropes' ends "
+            f"({x:.4f} m), got {length}")
+    return reach[0] + e * x + side / np.linalg.norm(side) * math.sqrt(h2)
+
+
 class Plant:
     """The MuJoCo model of a controller's robot carrying ``payload`` kg.
 
@@ -132,16 +159,20 @@ class Plant:
     deviation applied), ``attachment``.
     """
 
-    def __init__(self, controller, payload: float, attachment: str = "rigid",
-                 rope_length: float = DEFAULT_ROPE_LENGTH, friction: str = "native",
+    def __init__(self, controller, payload: float, attachment: Optional[str] = None,
+                 rope_length: Optional[float] = None, friction: str = "native",
                  timestep: Optional[float] = None, deviations: bool = True,
                  integrator: str = "implicitfast"):
+        cfg = json.loads(controller.config_json)
+        if attachment is None:
+            attachment = cfg["payload"]["attachment"]
         self.attachment = _choice("attachment", attachment, ATTACHMENTS)
+        if rope_length is None:
+            rope_length = cfg["payload"]["rope_length"]
         _choice("integrator", integrator, INTEGRATORS)
         self.friction = _choice("friction", friction, FRICTION_MODELS)
         if not (math.isfinite(payload) and payload >= 0.0):
             raise InvalidInputError(f"payload must be a mass in kg >= 0 (got {payload})")
-        cfg = json.loads(controller.config_json)
         robot = controller.robot
         self.robot = robot
         self.config = cfg
@@ -206,16 +237,19 @@ class Plant:
             inertia = np.asarray(cfg["payload"]["inertia"], dtype=float)
             if not np.any(inertia):
                 inertia = np.eye(3) * 0.4 * m * POINT_LOAD_RADIUS ** 2
+            ties = grips + np.asarray(cfg["payload"]["rope_attachments"], dtype=float)
             if self.attachment == "ropes":
-                reach = float(np.max(np.linalg.norm(grips, axis=1)))
-                if not (math.isfinite(rope_length) and rope_length > reach):
-                    raise InvalidInputError(
-                        f"rope_length must be longer than the grip offsets ({reach} m), "
-                        f"got {rope_length}")
-                drop = math.sqrt(rope_length ** 2 - reach ** 2)
-                self._payload_start = self._payload_start + np.array([0.0, 0.0, -drop])
+                self._payload_start = self._payload_start + _hanging_offset(
+                    grips - ties, float(rope_length), np.asarray(robot.gravity_vector, float))
             body = spec.worldbody.add_body(name="payload", pos=self._payload_start)
-            body.add_freejoint(name="payload_free")
+            if self.attachment == "rigid":
+                body.add_freejoint(name="payload_free")
+            else:
+                # The ropes' payload translates and does not rotate, as
+                # cooparm's rope plant (three slides from its rest point).
+                for k, axis in enumerate(np.eye(3)):
+                    body.add_joint(name=f"payload_slide_{'xyz'[k]}",
+                                   type=_mj.mjtJoint.mjJNT_SLIDE, axis=axis)
             body.explicitinertial = True
             body.mass = m
             body.fullinertia = [inertia[0, 0], inertia[1, 1], inertia[2, 2],
@@ -244,8 +278,9 @@ class Plant:
                                         range=[0.0, rope_length])
                     t.solref_limit = stiff
                     t.solimp_limit = hard
+                    body.add_site(name=f"tie_{_ARM_NAMES[e]}", pos=ties[e])
                     t.wrap_site(site.name)
-                    t.wrap_site("payload_centre")
+                    t.wrap_site(f"tie_{_ARM_NAMES[e]}")
         self.spec = spec
         self.model = spec.compile()
         self.data = _mj.MjData(self.model)
@@ -261,6 +296,8 @@ class Plant:
             self._constraint_ids = [m.equality(f"grip_{a}").id for a in _ARM_NAMES[:len(ees)]]
         elif self._has_payload:
             self._constraint_ids = [m.tendon(f"rope_{a}").id for a in _ARM_NAMES[:len(ees)]]
+            self._tie_ids = [m.site(f"tie_{a}").id for a in _ARM_NAMES[:len(ees)]]
+            self._grip_site_ids = [m.site(f"grip_{a}").id for a in _ARM_NAMES[:len(ees)]]
         self._sign_smoothing = _core.PLANT_SIGN_SMOOTHING
         # Views of the joints' entries (slices when contiguous, as on the
         # Scout: a view costs less per step than an index array).
@@ -277,7 +314,7 @@ class Plant:
         _mj.mj_resetData(m, d)
         d.qpos[self.qadr] = q
         d.qvel[self.dadr] = qd
-        if self._has_payload:
+        if self._has_payload and self.attachment == "rigid":
             adr = m.jnt_qposadr[m.body_jntadr[self._payload_id]]
             d.qpos[adr:adr + 3] = self._payload_start
             d.qpos[adr + 3:adr + 7] = [1.0, 0.0, 0.0, 0.0]
@@ -335,11 +372,10 @@ class Plant:
                 # (body 1) and its opposite on the gripper (body 2).
                 out[e] = -force[rows[:3]]
         else:
-            centre = self.data.xpos[self._payload_id]
             for e, ten in enumerate(self._constraint_ids):
                 rows = np.flatnonzero((types == _TENDON_LIMIT) & (ids == ten))
                 tension = float(force[rows].sum()) if rows.size else 0.0
-                arm = centre - self.data.xpos[self.ee_ids[e]]
+                arm = d.site_xpos[self._tie_ids[e]] - d.site_xpos[self._grip_site_ids[e]]
                 out[e] = tension * arm / np.linalg.norm(arm)
         return out
 
@@ -580,8 +616,8 @@ def internal_force(grip_force: np.ndarray, ee_position: np.ndarray) -> np.ndarra
 
 
 def simulate(config: ConfigLike = None, controller: str = "osmc",
-             payload: Optional[float] = None, attachment: str = "rigid",
-             rope_length: float = DEFAULT_ROPE_LENGTH, friction: str = "native",
+             payload: Optional[float] = None, attachment: Optional[str] = None,
+             rope_length: Optional[float] = None, friction: str = "native",
              timestep: Optional[float] = None, out: Optional[str] = None,
              integrator: str = "implicitfast", stop: bool = False,
              feed_grip_forces: Optional[bool] = None) -> Dict[str, Any]:
@@ -590,7 +626,8 @@ def simulate(config: ConfigLike = None, controller: str = "osmc",
 
     Same arguments and result fields as :func:`cooparm.simulate` (``timing``
     is always ``"sampled"``), plus ``attachment`` (``"rigid"``, ``"ropes"``,
-    ``"none"``), ``rope_length`` (m), ``friction`` (``"native"``,
+    ``"none"``; default ``payload.attachment``), ``rope_length`` (m; default
+    ``payload.rope_length``), ``friction`` (``"native"``,
     ``"eq41"``), ``timestep`` (MuJoCo's step, s; default
     ``simulation.plant_step``), ``integrator`` (see :data:`INTEGRATORS`)
     and ``out`` (an MCAP file to write: the channels of ``cooparm
@@ -690,7 +727,7 @@ def write_mcap(path: str, result: Dict[str, Any], ctrl, plant: Plant) -> str:
 
 
 def dlcc(config: ConfigLike = None, controllers: Optional[Sequence[str]] = None,
-         attachment: str = "rigid", rope_length: float = DEFAULT_ROPE_LENGTH,
+         attachment: Optional[str] = None, rope_length: Optional[float] = None,
          friction: str = "native", timestep: Optional[float] = None,
          integrator: str = "implicitfast",
          feed_grip_forces: Optional[bool] = None) -> List[Dict[str, Any]]:
