@@ -46,6 +46,7 @@ mod forward_dynamics;
 pub mod friction;
 pub mod ik;
 mod jacobian;
+pub mod layout;
 pub mod load_distribution;
 pub mod model;
 mod rnea;
@@ -62,6 +63,7 @@ pub use data::Data;
 pub use error::ModelError;
 pub use friction::Friction;
 pub use ik::{Elbow, IkMethod, IkSolution};
+pub use layout::{ArmLayout, Layout};
 pub use load_distribution::{
     centre_on_grip_line, equal_shares, Balance, LoadDistribution, LoadSplit, Payload, Share,
 };
