@@ -28,54 +28,122 @@
 //! With it, `s_i s_dot_i <= -eta_i |s_i|` (eq 25) holds whenever the plant is
 //! inside the bounds (checked by the tests with the sign switching).
 
-use nalgebra::Matrix3x1;
+use nalgebra::{DefaultAllocator, Dim, OMatrix, OVector, U1};
+use sdre::StateDim;
 
-use crate::controller::{Joints, DOF};
-use crate::nominal::{JointMatrix, NominalStep};
-use crate::settings::UncertaintyBounds;
+use crate::controller::ScoutJoints;
+use crate::dims::LawAlloc;
+use crate::nominal::NominalStepOf;
+use crate::settings::UncertaintyBoundsOf;
 
-/// `K_corr` and the bound on `|w|` for one step.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct CorrectionGain {
+/// `K_corr` and the bound on `|w|` for one step, joint dimension `J`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CorrectionGainOf<J: Dim>
+where
+    DefaultAllocator: nalgebra::allocator::Allocator<J>,
+{
     /// Diagonal of `K_corr` (eq 31).
-    pub k_corr: Joints,
+    pub k_corr: OVector<f64, J>,
     /// Bound on `|w|` (eq 24).
-    pub w_bound: Joints,
+    pub w_bound: OVector<f64, J>,
     /// Bound `F` on the velocity rows of `f - f_hat` (eq 18).
-    pub f_bound: Joints,
+    pub f_bound: OVector<f64, J>,
 }
 
-/// Computes [`CorrectionGain`] from the nominal terms, `K_22` (the velocity
-/// block of K), the per-body inverse-dynamics magnitudes at the nominal
-/// acceleration, the friction magnitudes `|b(q_dot)|` and the reaching rates.
-#[allow(non_snake_case)]
-pub fn correction_gain(
-    n: &NominalStep,
-    K22: &JointMatrix,
-    body_magnitudes: &Joints,
-    friction_abs: &Joints,
-    bounds: &UncertaintyBounds,
-    eta: &Joints,
-) -> CorrectionGain {
-    let eps = bounds.inertia;
-    let mut load = Joints::zeros();
-    for e in 0..n.shares.len() {
-        let f: Matrix3x1<f64> = n.shares[e].force;
-        load += n.J[e].transpose() * f;
+/// The Scout's correction gain.
+pub type CorrectionGain = CorrectionGainOf<ScoutJoints>;
+impl Copy for CorrectionGain {}
+
+impl Default for CorrectionGain {
+    fn default() -> Self {
+        Self::zeros(crate::controller::DOF)
     }
-    let mut nu = Joints::zeros();
-    for j in 0..DOF {
-        nu[j] = eps * body_magnitudes[j]
+}
+
+impl<J: Dim> CorrectionGainOf<J>
+where
+    DefaultAllocator: nalgebra::allocator::Allocator<J>,
+{
+    /// Zero bounds for `n` joints.
+    pub fn zeros(n: usize) -> Self {
+        let z = OVector::<f64, J>::zeros_generic(J::from_usize(n), U1);
+        CorrectionGainOf {
+            k_corr: z.clone(),
+            w_bound: z.clone(),
+            f_bound: z,
+        }
+    }
+}
+
+/// Scratch of [`correction_gain`]: `n`-vectors and an `n x n` product.
+#[derive(Debug, Clone)]
+pub struct CorrectionWork<J: Dim>
+where
+    DefaultAllocator: nalgebra::allocator::Allocator<J> + nalgebra::allocator::Allocator<J, J>,
+{
+    load: OVector<f64, J>,
+    nu: OVector<f64, J>,
+    mk: OMatrix<f64, J, J>,
+}
+
+impl<J: Dim> CorrectionWork<J>
+where
+    DefaultAllocator: nalgebra::allocator::Allocator<J> + nalgebra::allocator::Allocator<J, J>,
+{
+    /// The scratch for `n` joints.
+    pub fn new(n: usize) -> Self {
+        let j = J::from_usize(n);
+        CorrectionWork {
+            load: OVector::zeros_generic(j, U1),
+            nu: OVector::zeros_generic(j, U1),
+            mk: OMatrix::zeros_generic(j, j),
+        }
+    }
+}
+
+/// Computes [`CorrectionGainOf`] into `out` from the nominal terms, `K_22`
+/// (the velocity block of K), the per-body inverse-dynamics magnitudes at
+/// the nominal acceleration, the friction magnitudes `|b(q_dot)|` and the
+/// reaching rates (eqs 18-24, 31).
+#[allow(non_snake_case, clippy::too_many_arguments)]
+pub fn correction_gain<J: Dim, X: StateDim>(
+    n: &NominalStepOf<J, X>,
+    K22: &OMatrix<f64, J, J>,
+    body_magnitudes: &OVector<f64, J>,
+    friction_abs: &OVector<f64, J>,
+    bounds: &UncertaintyBoundsOf<J>,
+    eta: &OVector<f64, J>,
+    work: &mut CorrectionWork<J>,
+    out: &mut CorrectionGainOf<J>,
+) where
+    DefaultAllocator: LawAlloc<J, X>,
+{
+    let eps = bounds.inertia;
+    let dof = eta.len();
+    work.load.fill(0.0);
+    for e in 0..n.shares.len() {
+        work.load.gemv_tr(1.0, &n.J[e], &n.shares[e].force, 1.0);
+    }
+    for j in 0..dof {
+        work.nu[j] = eps * body_magnitudes[j]
             + bounds.friction * friction_abs[j]
-            + bounds.payload * load[j].abs()
+            + bounds.payload * work.load[j].abs()
             + bounds.disturbance[j];
     }
-    let f_bound = n.M_inv.abs() * nu / (1.0 - eps);
-    let w_bound = (n.M_inv * K22).abs() * f_bound;
-    let k_corr = (eta + w_bound) * (1.0 + eps);
-    CorrectionGain {
-        k_corr,
-        w_bound,
-        f_bound,
+    crate::product::mul_into(&n.M_inv, K22, &mut work.mk);
+    for i in 0..dof {
+        let mut f = 0.0;
+        for j in 0..dof {
+            f += n.M_inv[(i, j)].abs() * work.nu[j];
+        }
+        out.f_bound[i] = f / (1.0 - eps);
+    }
+    for i in 0..dof {
+        let mut w = 0.0;
+        for j in 0..dof {
+            w += work.mk[(i, j)].abs() * out.f_bound[j];
+        }
+        out.w_bound[i] = w;
+        out.k_corr[i] = (eta[i] + w) * (1.0 + eps);
     }
 }

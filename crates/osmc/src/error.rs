@@ -19,8 +19,18 @@ pub enum ControlError {
         /// What was not finite.
         name: &'static str,
     },
+    /// A vector or matrix has the wrong size for the robot's layout.
+    #[error("{name} has {found} entries where the layout needs {expected}")]
+    Dimension {
+        /// What was mis-sized.
+        name: &'static str,
+        /// The size the layout needs.
+        expected: usize,
+        /// The size given.
+        found: usize,
+    },
     /// The robot model cannot be used by these controllers.
-    #[error("the model cannot be controlled by the two-arm controllers: {0}")]
+    #[error("the model cannot be controlled: {0}")]
     UnsupportedModel(String),
     /// The robot model failed (singular mass matrix, singular arm, ...).
     /// (The inner error is in the message, not chained as a source, so an

@@ -1,25 +1,23 @@
 //! The Riccati gain of each control step from the selected source.
 //!
-//! The two arms are dynamically independent: `M(q)` and `C(q, q_dot)` are
-//! block-diagonal by arm, so `A(x)` and `S(x) = B R^-1 B^T` are too once the
-//! states are grouped by arm (`[q_r; q_dot_r; q_l; q_dot_l]`), provided `R`
-//! and `Q` have no cross-arm entries (Table IV's are diagonal). The 12-state
-//! Riccati problem (eqs 5-12, 32-38) then splits *exactly* into two 6-state
-//! problems, one per arm, at about an eighth of the cost. [`Gains`] uses the
-//! split when the weights allow it and the full 12-state problem otherwise,
-//! for both gain designs ([`Design`]).
+//! The whole Riccati problem of the robot (eqs 5-12, 32-38) goes to sdre,
+//! whose solvers split it into independent subsystems where the arms are
+//! independent (`A(x)`, `S(x) = B R^-1 B^T` and `Q` block diagonal after a
+//! permutation of the states: two fixed-base arms, Table IV's diagonal
+//! weights) and solve it coupled where they share a torso.
 
-use nalgebra::{DefaultAllocator, SMatrix, U12, U3, U6};
+use nalgebra::{DefaultAllocator, Dim, OMatrix, SMatrix, U3, U6};
 use sdre::psa::{PsaGeneral, PsaSeries, PsaSettings};
 use sdre::{
     CareSolver, FiniteHorizon, Mat, RiccatiProblem, Settings as CareSettings, StateAlloc, StateDim,
 };
 
-use crate::controller::{DOF, STATES};
+use crate::controller::{ReferenceOf, StateOf};
+use crate::dims::LawAlloc;
 use crate::discrete_gain::DiscreteGain;
 use crate::error::ControlError;
-use crate::nominal::{InputMatrix, StateMatrix};
-use crate::settings::{Design, GainSource, Horizon, PsaForm};
+use crate::nominal::NominalModelOf;
+use crate::settings::{Design, GainSourceOf, Horizon, LoadWeights, PsaFormOf, SettingsOf};
 
 /// The paper's precomputed PSA with its scheduling variable.
 #[allow(non_snake_case)]
@@ -60,6 +58,48 @@ where
     }
 }
 
+/// The gain source as the scheduler needs it (the PSA postures are used by
+/// [`prepare_psa`] only).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Source {
+    /// See [`GainSourceOf::Exact`].
+    Exact,
+    /// See [`GainSourceOf::Psa`]; `series` for [`PsaFormOf::Series`].
+    Psa {
+        /// Highest order of the series.
+        max_order: usize,
+        /// The precomputed series (else the online recursion).
+        series: bool,
+    },
+    /// See [`GainSourceOf::Frozen`].
+    Frozen,
+}
+
+impl<J: Dim> From<&GainSourceOf<J>> for Source
+where
+    DefaultAllocator: nalgebra::allocator::Allocator<J>,
+{
+    fn from(g: &GainSourceOf<J>) -> Source {
+        match g {
+            GainSourceOf::Exact => Source::Exact,
+            GainSourceOf::Frozen => Source::Frozen,
+            GainSourceOf::Psa { max_order, form } => Source::Psa {
+                max_order: *max_order,
+                series: matches!(form, PsaFormOf::Series { .. }),
+            },
+        }
+    }
+}
+
+impl<J: Dim> From<GainSourceOf<J>> for Source
+where
+    DefaultAllocator: nalgebra::allocator::Allocator<J>,
+{
+    fn from(g: GainSourceOf<J>) -> Source {
+        Source::from(&g)
+    }
+}
+
 /// Relative tolerance on `t >= t_f` (see [`GainScheduler::update`]): sample
 /// times and path durations are sums of rounded periods.
 const HORIZON_END_RTOL: f64 = 1e-9;
@@ -80,7 +120,7 @@ pub struct GainScheduler<D: StateDim>
 where
     DefaultAllocator: StateAlloc<D>,
 {
-    source: GainSource,
+    source: Source,
     horizon: Horizon,
     Q: Mat<D>,
     F: Mat<D>,
@@ -94,6 +134,15 @@ where
     problem: Option<RiccatiProblem<D>>,
     /// The last two exact CARE solutions, for the warm-start predictor.
     history: Predictor<D>,
+    /// The predictor's guess of the latest step.
+    guess: Mat<D>,
+    /// Independent subsystems of the latest exact solve (1: coupled).
+    subsystems: usize,
+    /// True once the finite-horizon workspace's own CARE solver, which
+    /// answers at and after `t_f`, has solved once (its workspaces for
+    /// independent subsystems are made then, on the first step, so that
+    /// the step at the horizon's end allocates nothing).
+    steady_ready: bool,
     /// The gain of the latest step.
     pub K: Mat<D>,
     /// Its time derivative as the law uses it.
@@ -110,7 +159,12 @@ where
     /// cost weight of eq. (4) and must be symmetric positive semidefinite
     /// (checked here, once: the CARE solver itself accepts any symmetric Q).
     #[allow(non_snake_case)]
-    pub fn new(source: GainSource, horizon: Horizon, Q: &Mat<D>) -> Result<Self, ControlError> {
+    pub fn new(
+        source: impl Into<Source>,
+        horizon: Horizon,
+        Q: &Mat<D>,
+    ) -> Result<Self, ControlError> {
+        let source = source.into();
         sdre::check_psd("Q", Q)?;
         let n = Q.nrows();
         let settings = CareSettings::default();
@@ -133,13 +187,16 @@ where
             series: None,
             frozen: None,
             problem: None,
-            history: Predictor::new(),
+            history: Predictor::new(Q),
+            guess: Q.clone() * 0.0,
+            subsystems: 1,
+            steady_ready: false,
             computed: false,
         })
     }
 
     /// Prepares the paper's PSA series (eqs 35-37 offline) from the SDC pairs
-    /// at the two postures of [`PsaForm::Series`]: `(A0, S0)` at `from`,
+    /// at the two postures of [`PsaFormOf::Series`]: `(A0, S0)` at `from`,
     /// `(A1, S1)` at `to`.
     #[allow(non_snake_case)]
     pub fn prepare_series(
@@ -149,7 +206,7 @@ where
         A1: &Mat<D>,
         S1: &Mat<D>,
     ) -> Result<(), ControlError> {
-        let GainSource::Psa { max_order, .. } = self.source else {
+        let Source::Psa { max_order, .. } = self.source else {
             return Ok(());
         };
         let p0 = RiccatiProblem::from_s(A0, S0, &self.Q)?;
@@ -185,6 +242,12 @@ where
         self.computed
     }
 
+    /// The independent subsystems sdre split the latest exact Riccati
+    /// problem into (1: solved coupled).
+    pub fn subsystems(&self) -> usize {
+        self.subsystems
+    }
+
     /// Forgets warm starts, the PSA expansion point and the frozen gain
     /// (the prepared PSA series stays: it depends on the settings only).
     pub fn reset(&mut self) {
@@ -200,10 +263,7 @@ where
     #[allow(non_snake_case)]
     pub fn update(&mut self, t: f64, A: &Mat<D>, S: &Mat<D>) -> Result<(), ControlError> {
         match self.source {
-            GainSource::Psa {
-                form: PsaForm::Series { .. },
-                ..
-            } => {
+            Source::Psa { series: true, .. } => {
                 // Eq (38) only: no Riccati problem is formed online.
                 let series = self
                     .series
@@ -217,9 +277,9 @@ where
                 series.series.eval_into(g, &mut self.K)?;
                 self.K_dot.as_mut_slice().fill(0.0);
             }
-            GainSource::Psa {
+            Source::Psa {
                 max_order,
-                form: PsaForm::General,
+                series: false,
             } => {
                 let problem = RiccatiProblem::from_s(A, S, &self.Q)?;
                 if self.psa.is_none() {
@@ -234,7 +294,7 @@ where
                 }
                 self.K_dot.as_mut_slice().fill(0.0);
             }
-            GainSource::Exact => {
+            Source::Exact => {
                 let problem = match self.problem.as_mut() {
                     Some(p) => {
                         p.set_pair(A, S)?;
@@ -242,8 +302,11 @@ where
                     }
                     None => self.problem.insert(RiccatiProblem::from_s(A, S, &self.Q)?),
                 };
-                let guess = self.history.predict(t);
-                match self.horizon {
+                let guess = self
+                    .history
+                    .predict_into(t, &mut self.guess)
+                    .then_some(&self.guess);
+                let report = match self.horizon {
                     // The finite horizon is the half-open interval [0, t_f):
                     // at and after t_f the law holds the steady-state gain of
                     // eq (6), the limit of eq (12) as t_f -> infinity. At
@@ -258,35 +321,43 @@ where
                         if t >= final_time * (1.0 - HORIZON_END_RTOL) =>
                     {
                         let care = self.finite.care_solver();
-                        let sol = match &guess {
-                            Some(g) => care.solve_predicted(problem, g)?,
-                            None => care.solve(problem)?,
-                        };
-                        self.K = sol.K;
+                        let r = care.solve_predicted_into(problem, guess, &mut self.K)?;
                         self.K_dot.as_mut_slice().fill(0.0);
                         self.history.push(t, &self.K);
+                        r
                     }
                     Horizon::Steady => {
-                        let sol = match &guess {
-                            Some(g) => self.care.solve_predicted(problem, g)?,
-                            None => self.care.solve(problem)?,
-                        };
-                        self.K = sol.K;
+                        let r = self
+                            .care
+                            .solve_predicted_into(problem, guess, &mut self.K)?;
                         self.K_dot.as_mut_slice().fill(0.0);
                         self.history.push(t, &self.K);
+                        r
                     }
                     Horizon::Finite { final_time, .. } => {
                         let tau = final_time - t;
-                        let g =
-                            self.finite
-                                .gain_predicted(problem, &self.F, tau, guess.as_ref())?;
-                        self.K = g.K;
-                        self.K_dot = g.K_dot;
-                        self.history.push(t, &g.K_ss);
+                        let r = self.finite.gain_into(
+                            problem,
+                            &self.F,
+                            tau,
+                            guess,
+                            &mut self.K,
+                            &mut self.K_dot,
+                        )?;
+                        let care = self.finite.care_solver();
+                        if !self.steady_ready {
+                            care.solve_predicted_into(problem, None, &mut self.guess)?;
+                            self.steady_ready = true;
+                        }
+                        if let Some(k_ss) = care.last_solution() {
+                            self.history.push(t, k_ss);
+                        }
+                        r
                     }
-                }
+                };
+                self.subsystems = report.subsystems;
             }
-            GainSource::Frozen => {
+            Source::Frozen => {
                 if self.frozen.is_none() {
                     let problem = RiccatiProblem::from_s(A, S, &self.Q)?;
                     self.frozen = Some(self.care.solve(&problem)?.K);
@@ -316,133 +387,231 @@ struct Predictor<D: StateDim>
 where
     DefaultAllocator: StateAlloc<D>,
 {
-    /// `(t_1, K_1)` (latest) and `(t_2, K_2)`.
-    last: Option<(f64, Mat<D>)>,
-    before: Option<(f64, Mat<D>)>,
+    /// `(t_1, K_1)` (latest) and `(t_2, K_2)`; `stored` of them are set.
+    last: (f64, Mat<D>),
+    before: (f64, Mat<D>),
+    stored: usize,
 }
 
 impl<D: StateDim> Predictor<D>
 where
     DefaultAllocator: StateAlloc<D>,
 {
-    fn new() -> Self {
+    /// A predictor for the size of `like`, its slots allocated here.
+    fn new(like: &Mat<D>) -> Self {
         Predictor {
-            last: None,
-            before: None,
+            last: (0.0, like.clone()),
+            before: (0.0, like.clone()),
+            stored: 0,
         }
     }
 
     fn clear(&mut self) {
-        self.last = None;
-        self.before = None;
+        self.stored = 0;
     }
 
-    /// Records the solution at `t` (allocation-free once both slots exist).
+    /// Records the solution at `t` (allocation-free).
     #[allow(non_snake_case)]
     fn push(&mut self, t: f64, K: &Mat<D>) {
         std::mem::swap(&mut self.last, &mut self.before);
-        match &mut self.last {
-            Some((t1, k1)) => {
-                *t1 = t;
-                k1.copy_from(K);
-            }
-            None => self.last = Some((t, K.clone())),
-        }
+        self.last.0 = t;
+        self.last.1.copy_from(K);
+        self.stored = (self.stored + 1).min(2);
     }
 
-    /// The extrapolated guess at `t`, if two earlier solutions exist, time
-    /// moves forward, and `t` is at most four steps past the last one.
-    fn predict(&self, t: f64) -> Option<Mat<D>> {
-        let ((t1, k1), (t2, k2)) = (self.last.as_ref()?, self.before.as_ref()?);
+    /// The extrapolated guess at `t` into `guess`, if two earlier solutions
+    /// exist, time moves forward, and `t` is at most four steps past the
+    /// last one; `false` (and `guess` untouched) otherwise.
+    fn predict_into(&self, t: f64, guess: &mut Mat<D>) -> bool {
+        if self.stored < 2 {
+            return false;
+        }
+        let ((t1, k1), (t2, k2)) = (&self.last, &self.before);
         let h = t1 - t2;
         let ratio = (t - t1) / h;
         if !(h > 0.0 && ratio > 0.0 && ratio <= 4.0) {
-            return None;
+            return false;
         }
-        let mut guess = k1.clone();
         for (g, (a, b)) in guess
             .as_mut_slice()
             .iter_mut()
             .zip(k1.as_slice().iter().zip(k2.as_slice()))
         {
-            *g += (a - b) * ratio;
+            *g = a + (a - b) * ratio;
         }
-        Some(guess)
+        true
     }
 }
 
-/// State indices of arm `a` in `x = [q; q_dot]`: its three angles, then its
-/// three speeds.
-fn arm_indices(a: usize) -> [usize; 6] {
-    let b = 3 * a;
-    [b, b + 1, b + 2, 6 + b, 6 + b + 1, 6 + b + 2]
-}
-
-fn gather(m: &StateMatrix, idx: &[usize; 6]) -> SMatrix<f64, 6, 6> {
-    SMatrix::<f64, 6, 6>::from_fn(|i, j| m[(idx[i], idx[j])])
-}
-
-/// Arm `a`'s block of the input matrix: its six state rows, its three joints.
-fn gather_input(b: &InputMatrix, a: usize) -> SMatrix<f64, 6, 3> {
-    let idx = arm_indices(a);
-    SMatrix::<f64, 6, 3>::from_fn(|i, j| b[(idx[i], 3 * a + j)])
-}
-
-/// True if `m` has no entry coupling the two arms (on the index sets).
-fn arm_block_diagonal(m: &StateMatrix) -> bool {
-    let (r, l) = (arm_indices(0), arm_indices(1));
-    r.iter()
-        .all(|&i| l.iter().all(|&j| m[(i, j)] == 0.0 && m[(j, i)] == 0.0))
-}
-
+/// The gain design of one controller.
 #[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
-enum Layout {
-    /// One 6-state problem per arm.
-    Split(Box<[GainScheduler<U6>; 2]>),
-    /// The 12-state problem.
-    Full(Box<GainScheduler<U12>>),
-    /// The discrete-time design, one 6-state, 3-input problem per arm.
-    DiscreteSplit(Box<[DiscreteGain<U6, U3>; 2]>),
-    /// The discrete-time design of the 12-state problem.
-    DiscreteFull(Box<DiscreteGain<U12, U6>>),
+enum Kind<J: Dim, X: StateDim>
+where
+    DefaultAllocator: LawAlloc<J, X>,
+{
+    /// The continuous-time design (the CARE, the finite-horizon SDDRE, PSA).
+    Continuous(Box<GainScheduler<X>>),
+    /// The discrete-time design (the DARE of the discretised pair).
+    Discrete(Box<DiscreteGain<X, J>>),
+    /// The discrete-time design of the Scout, one 6-state, 3-input DARE per
+    /// arm (see [`ScoutArms`]).
+    DiscreteScout(Box<ScoutArms>),
 }
 
-/// The controllers' gain: per arm when the weights allow, else 12-state.
+/// The Scout's discrete-time design solved per arm. sdre's DARE splits
+/// independent subsystems in its cold doubling but not in its warm Newton
+/// (Hewer) steps, which a control loop runs: the whole 12-state warm DARE
+/// costs more than the two arms' problems and its Stein solver meets new
+/// block patterns of the closed loop as it runs (allocating their solvers).
+/// So for the Scout's layout with weights that do not couple the arms, the
+/// state `[q_r; q_l; q_dot_r; q_dot_l]` is regrouped by arm and each arm's
+/// problem solved at fixed size.
+#[derive(Debug, Clone)]
+pub struct ScoutArms {
+    arms: [DiscreteGain<U6, U3>; SCOUT_ARMS],
+}
+
+/// Arms of the Scout and joints per arm (eq 53).
+const SCOUT_ARMS: usize = 2;
+const SCOUT_ARM_DOF: usize = 3;
+
+/// State indices of the Scout's arm `a` in `x = [q; q_dot]`: its three
+/// angles, then its three speeds.
+fn scout_arm_states(a: usize) -> [usize; 2 * SCOUT_ARM_DOF] {
+    let b = SCOUT_ARM_DOF * a;
+    let v = SCOUT_ARMS * SCOUT_ARM_DOF;
+    [b, b + 1, b + 2, v + b, v + b + 1, v + b + 2]
+}
+
+/// True if `m` (any dimensions) has no entry between the index sets.
+fn uncoupled<R: Dim, C: Dim, St: nalgebra::Storage<f64, R, C>>(
+    m: &nalgebra::Matrix<f64, R, C, St>,
+    rows: [&[usize]; 2],
+    cols: [&[usize]; 2],
+) -> bool {
+    (0..2).all(|a| {
+        rows[a]
+            .iter()
+            .all(|&i| cols[1 - a].iter().all(|&j| m[(i, j)] == 0.0))
+    })
+}
+
+impl ScoutArms {
+    /// The per-arm gains when the layout is the Scout's and `Q`, `R` do not
+    /// couple the arms; `None` otherwise.
+    #[allow(non_snake_case)]
+    fn new<J: Dim, X: StateDim>(
+        layout: &scout_dyn::Layout,
+        Q: &Mat<X>,
+        R: &OMatrix<f64, J, J>,
+        period: f64,
+        frozen: bool,
+    ) -> Result<Option<ScoutArms>, ControlError>
+    where
+        DefaultAllocator: LawAlloc<J, X>,
+    {
+        if !layout.is_scout() {
+            return Ok(None);
+        }
+        let (s0, s1) = (scout_arm_states(0), scout_arm_states(1));
+        let (j0, j1) = ([0, 1, 2], [3, 4, 5]);
+        if !uncoupled(Q, [&s0, &s1], [&s0, &s1]) || !uncoupled(R, [&j0, &j1], [&j0, &j1]) {
+            return Ok(None);
+        }
+        let arm = |a: usize| {
+            let idx = scout_arm_states(a);
+            let q = SMatrix::<f64, 6, 6>::from_fn(|i, j| Q[(idx[i], idx[j])]);
+            let r = SMatrix::<f64, 3, 3>::from_fn(|i, j| R[(3 * a + i, 3 * a + j)]);
+            DiscreteGain::<U6, U3>::new(&q, &r, period, frozen)
+        };
+        Ok(Some(ScoutArms {
+            arms: [arm(0)?, arm(1)?],
+        }))
+    }
+
+    fn has_gain(&self) -> bool {
+        self.arms.iter().all(|g| g.has_gain())
+    }
+
+    fn reset(&mut self) {
+        self.arms.iter_mut().for_each(|g| g.reset());
+    }
+
+    /// Each arm's DARE; its `P` and `K_d` written into the arm's blocks of
+    /// `P` and `feedback` (the cross-arm blocks stay zero).
+    #[allow(non_snake_case)]
+    fn update<J: Dim, X: StateDim>(
+        &mut self,
+        A: &Mat<X>,
+        B: &OMatrix<f64, X, J>,
+        P: &mut Mat<X>,
+        feedback: &mut OMatrix<f64, J, X>,
+    ) -> Result<(), ControlError>
+    where
+        DefaultAllocator: LawAlloc<J, X>,
+    {
+        for (a, g) in self.arms.iter_mut().enumerate() {
+            let idx = scout_arm_states(a);
+            let a_arm = SMatrix::<f64, 6, 6>::from_fn(|i, j| A[(idx[i], idx[j])]);
+            let b_arm = SMatrix::<f64, 6, 3>::from_fn(|i, j| B[(idx[i], 3 * a + j)]);
+            g.update(&a_arm, &b_arm)?;
+            for (j, &cj) in idx.iter().enumerate() {
+                for (i, &ri) in idx.iter().enumerate() {
+                    P[(ri, cj)] = g.P[(i, j)];
+                }
+                for i in 0..SCOUT_ARM_DOF {
+                    feedback[(3 * a + i, cj)] = g.K[(i, j)];
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The controllers' gain for the robot's whole Riccati problem, joint
+/// dimension `J`, state dimension `X`.
 #[allow(non_snake_case)]
 #[derive(Debug, Clone)]
-pub struct Gains {
-    layout: Layout,
-    /// `K` of the latest step (12 x 12, zero cross-arm blocks when split).
-    pub K: StateMatrix,
+pub struct Gains<J: Dim, X: StateDim>
+where
+    DefaultAllocator: LawAlloc<J, X>,
+{
+    kind: Kind<J, X>,
+    /// `K` of the latest step (the DARE solution `P` for the discrete design).
+    pub K: Mat<X>,
     /// `K_dot` of the latest step.
-    pub K_dot: StateMatrix,
+    pub K_dot: Mat<X>,
     /// The discrete design's state feedback `K_d` of the latest step
-    /// (`u = -K_d x_tilde`; zero cross-arm blocks when split); zero for the
-    /// continuous design, whose feedback the laws form from `K`.
-    pub feedback: SMatrix<f64, DOF, STATES>,
+    /// (`u = -K_d x_tilde`); zero for the continuous design, whose feedback
+    /// the laws form from `K`.
+    pub feedback: OMatrix<f64, J, X>,
 }
 
-impl Gains {
-    /// Gains for `source`, `horizon` and `design` with state weight `Q`;
-    /// the arms are split when `Q` and `R` (6 x 6, arm blocks `0..3`,
-    /// `3..6`) have no cross-arm entries. The discrete design takes the
-    /// exact or the frozen source and the steady horizon only.
+impl<J: Dim, X: StateDim> Gains<J, X>
+where
+    DefaultAllocator: LawAlloc<J, X>,
+{
+    /// Gains for `source`, `horizon` and `design` with state weight `Q` and
+    /// input weight `R`. The discrete design takes the exact or the frozen
+    /// source and the steady horizon only.
     #[allow(non_snake_case)]
     pub fn new(
-        source: GainSource,
+        layout: &scout_dyn::Layout,
+        source: Source,
         horizon: Horizon,
         design: Design,
-        Q: &StateMatrix,
-        R: &SMatrix<f64, 6, 6>,
-    ) -> Result<Gains, ControlError> {
-        let r_split = (0..3).all(|i| (3..6).all(|j| R[(i, j)] == 0.0 && R[(j, i)] == 0.0));
-        let split = r_split && arm_block_diagonal(Q);
-        if let Design::Discrete { period } = design {
+        Q: &Mat<X>,
+        R: &OMatrix<f64, J, J>,
+    ) -> Result<Self, ControlError> {
+        let (n, x) = (R.nrows(), Q.nrows());
+        let zero = || Q.clone() * 0.0;
+        let feedback = OMatrix::<f64, J, X>::zeros_generic(J::from_usize(n), X::from_usize(x));
+        let kind = if let Design::Discrete { period } = design {
             let frozen = match source {
-                GainSource::Exact => false,
-                GainSource::Frozen => true,
-                GainSource::Psa { .. } => {
+                Source::Exact => false,
+                Source::Frozen => true,
+                Source::Psa { .. } => {
                     return Err(ControlError::InvalidSetting {
                         name: "design",
                         reason: "the discrete design solves the DARE: use the exact or the \
@@ -459,97 +628,66 @@ impl Gains {
                         .into(),
                 });
             }
-            let layout = if split {
-                let arm = |a: usize| {
-                    let r = SMatrix::<f64, 3, 3>::from_fn(|i, j| R[(3 * a + i, 3 * a + j)]);
-                    DiscreteGain::new(&gather(Q, &arm_indices(a)), &r, period, frozen)
-                };
-                Layout::DiscreteSplit(Box::new([arm(0)?, arm(1)?]))
-            } else {
-                Layout::DiscreteFull(Box::new(DiscreteGain::new(Q, R, period, frozen)?))
-            };
-            return Ok(Gains {
-                layout,
-                K: StateMatrix::zeros(),
-                K_dot: StateMatrix::zeros(),
-                feedback: SMatrix::zeros(),
-            });
-        }
-        let layout = if split {
-            let q_r = gather(Q, &arm_indices(0));
-            let q_l = gather(Q, &arm_indices(1));
-            Layout::Split(Box::new([
-                GainScheduler::new(source, horizon, &q_r)?,
-                GainScheduler::new(source, horizon, &q_l)?,
-            ]))
+            match ScoutArms::new(layout, Q, R, period, frozen)? {
+                Some(arms) => Kind::DiscreteScout(Box::new(arms)),
+                None => Kind::Discrete(Box::new(DiscreteGain::new(Q, R, period, frozen)?)),
+            }
         } else {
-            Layout::Full(Box::new(GainScheduler::new(source, horizon, Q)?))
+            Kind::Continuous(Box::new(GainScheduler::new(source, horizon, Q)?))
         };
         Ok(Gains {
-            layout,
-            K: StateMatrix::zeros(),
-            K_dot: StateMatrix::zeros(),
-            feedback: SMatrix::zeros(),
+            kind,
+            K: zero(),
+            K_dot: zero(),
+            feedback,
         })
-    }
-
-    /// True when the problem is solved per arm.
-    pub fn is_split(&self) -> bool {
-        matches!(self.layout, Layout::Split(_) | Layout::DiscreteSplit(_))
     }
 
     /// True for the discrete-time design ([`Gains::feedback`] holds its gain).
     pub fn is_discrete(&self) -> bool {
-        matches!(
-            self.layout,
-            Layout::DiscreteSplit(_) | Layout::DiscreteFull(_)
-        )
+        matches!(self.kind, Kind::Discrete(_) | Kind::DiscreteScout(_))
+    }
+
+    /// The independent subsystems sdre split the latest exact continuous
+    /// Riccati problem into (1: coupled; 1 for the other sources).
+    pub fn subsystems(&self) -> usize {
+        match &self.kind {
+            Kind::Continuous(g) => g.subsystems(),
+            Kind::Discrete(_) => 1,
+            Kind::DiscreteScout(_) => SCOUT_ARMS,
+        }
     }
 
     /// See [`GainScheduler::prepare_series`].
     #[allow(non_snake_case)]
     pub fn prepare_series(
         &mut self,
-        A0: &StateMatrix,
-        S0: &StateMatrix,
-        A1: &StateMatrix,
-        S1: &StateMatrix,
+        A0: &Mat<X>,
+        S0: &Mat<X>,
+        A1: &Mat<X>,
+        S1: &Mat<X>,
     ) -> Result<(), ControlError> {
-        match &mut self.layout {
-            Layout::Full(g) => g.prepare_series(A0, S0, A1, S1),
-            Layout::Split(arms) => {
-                for (a, g) in arms.iter_mut().enumerate() {
-                    let idx = arm_indices(a);
-                    g.prepare_series(
-                        &gather(A0, &idx),
-                        &gather(S0, &idx),
-                        &gather(A1, &idx),
-                        &gather(S1, &idx),
-                    )?;
-                }
-                Ok(())
-            }
-            Layout::DiscreteSplit(_) | Layout::DiscreteFull(_) => Ok(()),
+        match &mut self.kind {
+            Kind::Continuous(g) => g.prepare_series(A0, S0, A1, S1),
+            Kind::Discrete(_) | Kind::DiscreteScout(_) => Ok(()),
         }
     }
 
     /// True once a gain has been computed.
     pub fn has_gain(&self) -> bool {
-        match &self.layout {
-            Layout::Full(g) => g.has_gain(),
-            Layout::Split(arms) => arms.iter().all(|g| g.has_gain()),
-            Layout::DiscreteFull(g) => g.has_gain(),
-            Layout::DiscreteSplit(arms) => arms.iter().all(|g| g.has_gain()),
+        match &self.kind {
+            Kind::Continuous(g) => g.has_gain(),
+            Kind::Discrete(g) => g.has_gain(),
+            Kind::DiscreteScout(g) => g.has_gain(),
         }
     }
 
     /// See [`GainScheduler::reset`].
     pub fn reset(&mut self) {
-        match &mut self.layout {
-            Layout::Full(g) => g.reset(),
-            Layout::Split(arms) => arms.iter_mut().for_each(|g| g.reset()),
-            Layout::DiscreteFull(g) => g.reset(),
-            Layout::DiscreteSplit(arms) => arms.iter_mut().for_each(|g| g.reset()),
+        match &mut self.kind {
+            Kind::Continuous(g) => g.reset(),
+            Kind::Discrete(g) => g.reset(),
+            Kind::DiscreteScout(g) => g.reset(),
         }
     }
 
@@ -559,67 +697,41 @@ impl Gains {
     pub fn update(
         &mut self,
         t: f64,
-        A: &StateMatrix,
-        B: &InputMatrix,
-        S: &StateMatrix,
+        A: &Mat<X>,
+        B: &OMatrix<f64, X, J>,
+        S: &Mat<X>,
     ) -> Result<(), ControlError> {
-        match &mut self.layout {
-            Layout::Full(g) => {
+        match &mut self.kind {
+            Kind::Continuous(g) => {
                 g.update(t, A, S)?;
-                self.K = g.K;
-                self.K_dot = g.K_dot;
+                self.K.copy_from(&g.K);
+                self.K_dot.copy_from(&g.K_dot);
             }
-            Layout::Split(arms) => {
-                // Only the arm blocks are written: the cross-arm blocks of K
-                // and K_dot are zero from construction on.
-                for (a, g) in arms.iter_mut().enumerate() {
-                    let idx = arm_indices(a);
-                    g.update(t, &gather(A, &idx), &gather(S, &idx))?;
-                    for (j, &cj) in idx.iter().enumerate() {
-                        for (i, &ri) in idx.iter().enumerate() {
-                            self.K[(ri, cj)] = g.K[(i, j)];
-                            self.K_dot[(ri, cj)] = g.K_dot[(i, j)];
-                        }
-                    }
-                }
-            }
-            Layout::DiscreteFull(g) => {
+            Kind::Discrete(g) => {
                 g.update(A, B)?;
-                self.K = g.P;
-                self.feedback = g.K;
+                self.K.copy_from(&g.P);
+                self.feedback.copy_from(&g.K);
             }
-            Layout::DiscreteSplit(arms) => {
-                // The arm blocks only, as for the continuous split; K_dot
-                // stays zero (the steady DARE).
-                for (a, g) in arms.iter_mut().enumerate() {
-                    let idx = arm_indices(a);
-                    g.update(&gather(A, &idx), &gather_input(B, a))?;
-                    for (j, &cj) in idx.iter().enumerate() {
-                        for (i, &ri) in idx.iter().enumerate() {
-                            self.K[(ri, cj)] = g.P[(i, j)];
-                        }
-                        for i in 0..3 {
-                            self.feedback[(3 * a + i, cj)] = g.K[(i, j)];
-                        }
-                    }
-                }
-            }
+            Kind::DiscreteScout(g) => g.update(A, B, &mut self.K, &mut self.feedback)?,
         }
         Ok(())
     }
 }
 
-/// For [`PsaForm::Series`]: evaluates the nominal SDC pair at the two
+/// For [`PsaFormOf::Series`]: evaluates the nominal SDC pair at the two
 /// postures (at rest) and prepares the series.
-pub fn prepare_psa(
-    settings: &crate::settings::Settings,
-    nominal: &mut crate::nominal::NominalModel,
-    gains: &mut Gains,
-) -> Result<(), ControlError> {
-    if let GainSource::Psa {
-        form: PsaForm::Series { from, to },
+pub fn prepare_psa<J: Dim, X: StateDim, W: LoadWeights>(
+    settings: &SettingsOf<J, X, W>,
+    nominal: &mut NominalModelOf<J, X>,
+    gains: &mut Gains<J, X>,
+) -> Result<(), ControlError>
+where
+    DefaultAllocator: LawAlloc<J, X>,
+{
+    if let GainSourceOf::Psa {
+        form: PsaFormOf::Series { from, to },
         ..
-    } = settings.gain
+    } = &settings.gain
     {
         if !from.iter().chain(to.iter()).all(|x| x.is_finite()) {
             return Err(ControlError::InvalidSetting {
@@ -627,21 +739,24 @@ pub fn prepare_psa(
                 reason: "PSA postures must be finite".into(),
             });
         }
-        let pair = |nominal: &mut crate::nominal::NominalModel, q: crate::controller::Joints| {
-            let state = crate::controller::State {
-                q,
-                qd: crate::controller::Joints::zeros(),
+        let mut pair = |q: &nalgebra::OVector<f64, J>| {
+            let state = StateOf {
+                q: q.clone(),
+                qd: q.clone() * 0.0,
             };
-            let reference = crate::controller::Reference {
-                q,
-                ..Default::default()
+            let reference = ReferenceOf {
+                q: q.clone(),
+                qd: q.clone() * 0.0,
+                qdd: q.clone() * 0.0,
+                object_acceleration: nalgebra::Vector3::zeros(),
+                object_position: nalgebra::Vector3::zeros(),
             };
             nominal
                 .evaluate(&state, &reference)
-                .map(|_| (nominal.step.A, nominal.step.S))
+                .map(|_| (nominal.step.A.clone(), nominal.step.S.clone()))
         };
-        let (a0, s0) = pair(nominal, from)?;
-        let (a1, s1) = pair(nominal, to)?;
+        let (a0, s0) = pair(from)?;
+        let (a1, s1) = pair(to)?;
         gains.prepare_series(&a0, &s0, &a1, &s1)?;
     }
     Ok(())

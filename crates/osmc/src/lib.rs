@@ -1,9 +1,12 @@
 //! # osmc: optimal sliding mode control and the SDRE baseline
 //!
-//! The controllers of the paper for two cooperating 3-DOF arms (the Scout;
-//! state `x = [q; q_dot]`, 12 states, 6 inputs, eqs 53-54), behind one
-//! [`Controller`] interface that a simulator and a real-time drive loop call
-//! once per control step:
+//! The controllers of the paper for cooperating arms of any layout (state
+//! `x = [q; q_dot]`, `2 n` states, `n` inputs, eqs 53-54; the layout comes
+//! from the robot, [`Layout`]), behind one [`Controller`] interface that a
+//! simulator and a real-time drive loop call once per control step. The
+//! algorithm is written once, generic over the joint and state dimensions:
+//! the Scout (two 3-DOF arms) runs it at fixed sizes ([`Osmc`], [`Sdre`]),
+//! any other layout at dynamic sizes ([`DynOsmc`], [`DynSdre`]):
 //!
 //! - [`Osmc`]: the optimal sliding mode controller, eqs (3), (14)-(17) with the
 //!   correction gain of eqs (18)-(24), (31) ([`correction_gain`]);
@@ -23,18 +26,26 @@
 mod control_step;
 pub mod controller;
 pub mod correction_gain;
+pub mod dims;
 pub mod discrete_gain;
 pub mod error;
 pub mod gain;
 pub mod nominal;
 pub mod osmc_law;
+mod product;
 pub mod sdre_law;
 pub mod settings;
+mod spd_inverse;
 
-pub use controller::{Controller, Joints, Reference, State, StepOutput, ARMS, DOF, STATES};
+pub use controller::{
+    Controller, DynReference, DynState, DynStepOutput, Joints, Output, Reference, ReferenceOf,
+    State, StateOf, StepOutput, ARMS, DOF, STATES,
+};
 pub use error::ControlError;
-pub use osmc_law::{Osmc, OsmcDiagnostics};
-pub use sdre_law::Sdre;
+pub use osmc_law::{DynOsmc, Osmc, OsmcDiagnostics, OsmcDiagnosticsOf, OsmcOf};
+pub use scout_dyn::Layout;
+pub use sdre_law::{DynSdre, Sdre, SdreOf};
 pub use settings::{
-    Design, GainSource, Horizon, PsaForm, SdreBaseline, Settings, Switching, UncertaintyBounds,
+    Design, DynSettings, GainSource, GainSourceOf, Horizon, PsaForm, PsaFormOf, SdreBaseline,
+    Settings, SettingsOf, Switching, UncertaintyBounds, UncertaintyBoundsOf,
 };

@@ -1,27 +1,89 @@
 //! The optimal sliding mode controller: eqs (3), (14)-(17), (23), (31).
 
+use nalgebra::{DefaultAllocator, Dim, Dyn, OMatrix, OVector, U1};
 use scout_dyn::Robot;
+use sdre::{Mat, StateDim};
 
 use crate::control_step::{finish, prepare, reference_rate, state_error};
-use crate::controller::{Controller, Joints, Reference, State, StepOutput, DOF};
-use crate::correction_gain::{correction_gain, CorrectionGain};
+use crate::controller::{Controller, Output, ReferenceOf, ScoutJoints, ScoutStates, StateOf};
+use crate::correction_gain::{correction_gain, CorrectionGainOf, CorrectionWork};
+use crate::dims::LawAlloc;
 use crate::error::ControlError;
-use crate::gain::{prepare_psa, Gains};
-use crate::nominal::{invert_spd_by_arm, JointMatrix, NominalModel, NominalStep, StateMatrix};
-use crate::settings::{Settings, Switching, UncertaintyBounds};
+use crate::gain::{prepare_psa, Gains, Source};
+use crate::nominal::{NominalModelOf, NominalStepOf};
+use crate::settings::{
+    DynSettings, LoadWeights, Settings, SettingsOf, Switching, UncertaintyBoundsOf,
+};
+use crate::spd_inverse::SpdInverse;
 
 /// Internal quantities of the latest OSMC step (for tests, logs, analysis).
 #[allow(non_snake_case)]
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct OsmcDiagnostics {
+#[derive(Debug, Clone, PartialEq)]
+pub struct OsmcDiagnosticsOf<J: Dim>
+where
+    DefaultAllocator: nalgebra::allocator::Allocator<J>,
+{
     /// The sliding variable `s = B^T K x_tilde` (eq 3).
-    pub s: Joints,
+    pub s: OVector<f64, J>,
     /// The equivalent control `u_n` (eq 14 with eq 17's `K_dot`).
-    pub u_n: Joints,
+    pub u_n: OVector<f64, J>,
     /// The correction `u_corr` (eq 15).
-    pub u_corr: Joints,
+    pub u_corr: OVector<f64, J>,
     /// Correction gain and bounds (eqs 18-24, 31).
-    pub correction: CorrectionGain,
+    pub correction: CorrectionGainOf<J>,
+}
+
+/// The Scout's OSMC diagnostics.
+pub type OsmcDiagnostics = OsmcDiagnosticsOf<ScoutJoints>;
+impl Copy for OsmcDiagnostics {}
+
+/// Preallocated vectors and matrices of one OSMC step.
+#[allow(non_snake_case)]
+#[derive(Debug, Clone)]
+struct Work<J: Dim, X: StateDim>
+where
+    DefaultAllocator: LawAlloc<J, X>,
+{
+    x_tilde: OVector<f64, X>,
+    drift: OVector<f64, X>,
+    kx_vel: OVector<f64, J>,
+    r: OVector<f64, J>,
+    a: OVector<f64, J>,
+    b: OVector<f64, J>,
+    qdd_n: OVector<f64, J>,
+    magnitudes: OVector<f64, J>,
+    friction_abs: OVector<f64, J>,
+    u: OVector<f64, J>,
+    clipped: OVector<f64, J>,
+    K22: OMatrix<f64, J, J>,
+    K22_inv: OMatrix<f64, J, J>,
+    correction: CorrectionWork<J>,
+}
+
+impl<J: Dim, X: StateDim> Work<J, X>
+where
+    DefaultAllocator: LawAlloc<J, X>,
+{
+    fn new(n: usize) -> Self {
+        let (j, x) = (J::from_usize(n), X::from_usize(2 * n));
+        let jv = || OVector::<f64, J>::zeros_generic(j, U1);
+        Work {
+            x_tilde: OVector::zeros_generic(x, U1),
+            drift: OVector::zeros_generic(x, U1),
+            kx_vel: jv(),
+            r: jv(),
+            a: jv(),
+            b: jv(),
+            qdd_n: jv(),
+            magnitudes: jv(),
+            friction_abs: jv(),
+            u: jv(),
+            clipped: jv(),
+            K22: OMatrix::zeros_generic(j, j),
+            K22_inv: OMatrix::zeros_generic(j, j),
+            correction: CorrectionWork::new(n),
+        }
+    }
 }
 
 /// OSMC with the algebraic sliding surface `s = B^T K x_tilde` (eq 3):
@@ -42,103 +104,148 @@ pub struct OsmcDiagnostics {
 /// DARE solution `P` of the pair discretised over the control period and
 /// `K_dot = 0`; the law is otherwise the same.
 #[derive(Debug, Clone)]
-pub struct Osmc {
-    nominal: NominalModel,
-    gains: Gains,
+pub struct OsmcOf<J: Dim, X: StateDim>
+where
+    DefaultAllocator: LawAlloc<J, X>,
+{
+    nominal: NominalModelOf<J, X>,
+    gains: Gains<J, X>,
     switching: Switching,
-    eta: Joints,
-    bounds: UncertaintyBounds,
-    diagnostics: OsmcDiagnostics,
+    eta: OVector<f64, J>,
+    bounds: UncertaintyBoundsOf<J>,
+    k22_inverse: SpdInverse,
+    work: Work<J, X>,
+    diagnostics: OsmcDiagnosticsOf<J>,
 }
 
+/// OSMC for the Scout (fixed sizes).
+pub type Osmc = OsmcOf<ScoutJoints, ScoutStates>;
+/// OSMC for any layout (dynamic sizes).
+pub type DynOsmc = OsmcOf<Dyn, Dyn>;
+
 impl Osmc {
-    /// The controller for the nominal `robot` (two 3-DOF arms).
+    /// The controller for the nominal `robot` (the Scout's shape).
     pub fn new(robot: Robot, settings: &Settings) -> Result<Osmc, ControlError> {
-        settings.validate()?;
-        let mut nominal = NominalModel::new(
+        Self::with_settings(robot, settings)
+    }
+}
+
+impl DynOsmc {
+    /// The controller for the nominal `robot`, any layout.
+    pub fn new(robot: Robot, settings: &DynSettings) -> Result<DynOsmc, ControlError> {
+        Self::with_settings(robot, settings)
+    }
+}
+
+impl<J: Dim, X: StateDim> OsmcOf<J, X>
+where
+    DefaultAllocator: LawAlloc<J, X>,
+{
+    /// The controller for the nominal `robot` with `settings` sized for its
+    /// layout.
+    pub fn with_settings<W: LoadWeights>(
+        robot: Robot,
+        settings: &SettingsOf<J, X, W>,
+    ) -> Result<Self, ControlError> {
+        let layout = robot.layout();
+        settings.validate_for(&layout)?;
+        let n = layout.inputs();
+        let mut nominal = NominalModelOf::for_robot(
             robot,
             &settings.R,
-            &settings.load_weights,
+            settings.load_weights.matrices(),
             settings.payload_mass,
         )?;
         nominal.set_load_split(settings.load_split);
         let mut gains = Gains::new(
-            settings.gain,
+            &layout,
+            Source::from(&settings.gain),
             settings.horizon,
             settings.design,
             &settings.Q,
             &settings.R,
         )?;
         prepare_psa(settings, &mut nominal, &mut gains)?;
-        Ok(Osmc {
+        let z = OVector::<f64, J>::zeros_generic(J::from_usize(n), U1);
+        Ok(OsmcOf {
+            k22_inverse: SpdInverse::new(layout.joint_blocks()),
             nominal,
             gains,
             switching: settings.switching,
-            eta: settings.eta,
-            bounds: settings.uncertainty,
-            diagnostics: OsmcDiagnostics {
-                s: Joints::zeros(),
-                u_n: Joints::zeros(),
-                u_corr: Joints::zeros(),
-                correction: CorrectionGain::default(),
+            eta: settings.eta.clone(),
+            bounds: settings.uncertainty.clone(),
+            work: Work::new(n),
+            diagnostics: OsmcDiagnosticsOf {
+                s: z.clone(),
+                u_n: z.clone(),
+                u_corr: z,
+                correction: CorrectionGainOf::zeros(n),
             },
         })
     }
 
     /// Internal quantities of the latest step.
-    pub fn diagnostics(&self) -> &OsmcDiagnostics {
+    pub fn diagnostics(&self) -> &OsmcDiagnosticsOf<J> {
         &self.diagnostics
     }
 
     /// The Riccati gain `K` of the latest step and its time derivative
     /// `K_dot` (zero unless the exact finite-horizon gain is used).
     #[allow(non_snake_case)]
-    pub fn gain(&self) -> (&StateMatrix, &StateMatrix) {
+    pub fn gain(&self) -> (&Mat<X>, &Mat<X>) {
         (&self.gains.K, &self.gains.K_dot)
     }
 
-    /// The nominal model terms of the latest step.
-    pub fn nominal(&self) -> &NominalStep {
-        &self.nominal.step
+    /// The independent subsystems sdre split the latest exact Riccati
+    /// problem into (1: solved coupled).
+    pub fn riccati_subsystems(&self) -> usize {
+        self.gains.subsystems()
     }
 
-    /// The switching function `sw(s)` of eq (15) for a joint whose
-    /// correction gain is `k_corr`.
-    fn switch(&self, s: f64, k_corr: f64) -> f64 {
-        match self.switching {
-            Switching::Sign => {
-                if s > 0.0 {
-                    1.0
-                } else if s < 0.0 {
-                    -1.0
-                } else {
-                    0.0
-                }
+    /// The nominal model terms of the latest step.
+    pub fn nominal(&self) -> &NominalStepOf<J, X> {
+        &self.nominal.step
+    }
+}
+
+/// `sw(s)` of eq (15) for a joint whose correction gain is `k_corr`.
+fn switch(switching: Switching, s: f64, k_corr: f64) -> f64 {
+    match switching {
+        Switching::Sign => {
+            if s > 0.0 {
+                1.0
+            } else if s < 0.0 {
+                -1.0
+            } else {
+                0.0
             }
-            Switching::Saturation { phi } => (s / phi).clamp(-1.0, 1.0),
-            Switching::BoundaryLayer { lambda } => {
-                if k_corr > 0.0 {
-                    (s * lambda / k_corr).clamp(-1.0, 1.0)
-                } else {
-                    0.0
-                }
+        }
+        Switching::Saturation { phi } => (s / phi).clamp(-1.0, 1.0),
+        Switching::BoundaryLayer { lambda } => {
+            if k_corr > 0.0 {
+                (s * lambda / k_corr).clamp(-1.0, 1.0)
+            } else {
+                0.0
             }
         }
     }
 }
 
-impl Controller for Osmc {
+impl<J: Dim, X: StateDim, O: Output<J>> Controller<J, O> for OsmcOf<J, X>
+where
+    DefaultAllocator: LawAlloc<J, X>,
+    Self: Send,
+{
     fn name(&self) -> &'static str {
         "osmc"
     }
 
-    #[allow(non_snake_case)]
     fn step(
         &mut self,
         t: f64,
-        state: &State,
-        reference: &Reference,
-        out: &mut StepOutput,
+        state: &StateOf<J>,
+        reference: &ReferenceOf<J>,
+        out: &mut O,
     ) -> Result<(), ControlError> {
         self.compute(t, state, reference, out, false)
     }
@@ -146,9 +253,9 @@ impl Controller for Osmc {
     fn step_holding_gain(
         &mut self,
         t: f64,
-        state: &State,
-        reference: &Reference,
-        out: &mut StepOutput,
+        state: &StateOf<J>,
+        reference: &ReferenceOf<J>,
+        out: &mut O,
     ) -> Result<(), ControlError> {
         self.compute(t, state, reference, out, true)
     }
@@ -158,13 +265,17 @@ impl Controller for Osmc {
     }
 }
 
-impl Osmc {
-    fn compute(
+impl<J: Dim, X: StateDim> OsmcOf<J, X>
+where
+    DefaultAllocator: LawAlloc<J, X>,
+{
+    #[allow(non_snake_case)]
+    fn compute<O: Output<J>>(
         &mut self,
         t: f64,
-        state: &State,
-        reference: &Reference,
-        out: &mut StepOutput,
+        state: &StateOf<J>,
+        reference: &ReferenceOf<J>,
+        out: &mut O,
         hold: bool,
     ) -> Result<(), ControlError> {
         prepare(
@@ -175,47 +286,81 @@ impl Osmc {
             reference,
             hold,
         )?;
+        let dof = state.q.len();
+        let j = J::from_usize(dof);
+        let w = &mut self.work;
+        let d = &mut self.diagnostics;
         let n = &self.nominal.step;
         let (K, K_dot) = (&self.gains.K, &self.gains.K_dot);
-        let x_tilde = state_error(state, reference);
+        state_error(state, reference, &mut w.x_tilde);
         // Only the velocity rows of K v are needed (B = [0; M^-1]), and
         // A x = [q_dot; A_22 q_dot] (eqs 48-50).
-        let K_vel = K.fixed_rows::<DOF>(DOF);
-        let kx_vel: Joints = K_vel * x_tilde;
-        let K22: JointMatrix = K.fixed_view::<DOF, DOF>(DOF, DOF).into_owned();
-        let K22_inv = invert_spd_by_arm(&K22).ok_or(ControlError::SingularSurface { t })?;
-        let s = n.M_inv * kx_vel;
-        // Equivalent control, eq (14).
-        let mut drift = reference_rate(reference);
-        let a22_qd = n.A.fixed_view::<DOF, DOF>(DOF, DOF) * state.qd;
-        for k in 0..DOF {
-            drift[k] -= state.qd[k];
-            drift[DOF + k] -= a22_qd[k];
+        let x = X::from_usize(2 * dof);
+        let K_vel = K.generic_view((dof, 0), (j, x));
+        w.kx_vel.gemv(1.0, &K_vel, &w.x_tilde, 0.0);
+        w.K22.copy_from(&K.generic_view((dof, dof), (j, j)));
+        if !self
+            .k22_inverse
+            .invert(w.K22.as_slice(), dof, w.K22_inv.as_mut_slice())
+        {
+            return Err(ControlError::SingularSurface { t });
         }
-        let r: Joints = K_vel * drift - K_dot.fixed_rows::<DOF>(DOF) * x_tilde + n.M_dot * s;
-        let u_n = n.M * (K22_inv * r);
+        d.s.gemv(1.0, &n.M_inv, &w.kx_vel, 0.0);
+        // Equivalent control, eq (14).
+        reference_rate(reference, &mut w.drift);
+        w.a.gemv(1.0, &n.A.generic_view((dof, dof), (j, j)), &state.qd, 0.0);
+        for k in 0..dof {
+            w.drift[k] -= state.qd[k];
+            w.drift[dof + k] -= w.a[k];
+        }
+        w.r.gemv(1.0, &K_vel, &w.drift, 0.0);
+        w.a.gemv(1.0, &K_dot.generic_view((dof, 0), (j, x)), &w.x_tilde, 0.0);
+        w.r -= &w.a;
+        w.a.gemv(1.0, &n.M_dot, &d.s, 0.0);
+        w.r += &w.a;
+        w.a.gemv(1.0, &w.K22_inv, &w.r, 0.0);
+        d.u_n.gemv(1.0, &n.M, &w.a, 0.0);
         // Bounds and correction gain, eqs (18)-(24), (31), at the nominal
         // acceleration under u_add + u_n.
-        let qdd_n = n.M_inv * (u_n - n.C_v * state.qd);
-        let mut magnitudes = Joints::zeros();
-        self.nominal.body_magnitudes(&qdd_n, &mut magnitudes)?;
+        w.a.gemv(1.0, &n.C_v, &state.qd, 0.0);
+        w.b.copy_from(&d.u_n);
+        w.b -= &w.a;
+        w.qdd_n.gemv(1.0, &n.M_inv, &w.b, 0.0);
+        self.nominal.body_magnitudes(&w.qdd_n, &mut w.magnitudes)?;
         let n = &self.nominal.step;
-        let robot = self.nominal.robot();
-        let friction_abs = n.friction.abs();
-        let correction =
-            correction_gain(n, &K22, &magnitudes, &friction_abs, &self.bounds, &self.eta);
-        let sw =
-            Joints::from_fn(|j, _| correction.k_corr[j] * self.switch(s[j], correction.k_corr[j]));
+        for k in 0..dof {
+            w.friction_abs[k] = n.friction[k].abs();
+        }
+        correction_gain(
+            n,
+            &w.K22,
+            &w.magnitudes,
+            &w.friction_abs,
+            &self.bounds,
+            &self.eta,
+            &mut w.correction,
+            &mut d.correction,
+        );
+        let k_corr = &d.correction.k_corr;
+        for k in 0..dof {
+            w.a[k] = k_corr[k] * switch(self.switching, d.s[k], k_corr[k]);
+        }
         // Eq (15): u_corr = -(B^T K B)^-1 K_corr sw(s) = -M K22^-1 M K_corr sw(s).
-        let u_corr = -(n.M * (K22_inv * (n.M * sw)));
-        let u = u_n + u_corr + n.u_add;
-        self.diagnostics = OsmcDiagnostics {
-            s,
-            u_n,
-            u_corr,
-            correction,
-        };
-        out.s = s;
-        finish(robot, state, &u, n, out)
+        w.b.gemv(1.0, &n.M, &w.a, 0.0);
+        w.a.gemv(1.0, &w.K22_inv, &w.b, 0.0);
+        d.u_corr.gemv(1.0, &n.M, &w.a, 0.0);
+        d.u_corr.neg_mut();
+        w.u.copy_from(&d.u_n);
+        w.u += &d.u_corr;
+        w.u += &n.u_add;
+        finish(
+            self.nominal.robot(),
+            state,
+            &w.u,
+            &d.s,
+            n,
+            &mut w.clipped,
+            out,
+        )
     }
 }

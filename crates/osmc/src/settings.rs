@@ -1,14 +1,21 @@
 //! Controller settings, with the paper's defaults (Table IV) and validation.
 
-use nalgebra::{Matrix3, SMatrix};
+use nalgebra::allocator::Allocator;
+use nalgebra::{DMatrix, DVector, DefaultAllocator, Dim, Dyn, Matrix3, OMatrix, OVector};
+use scout_dyn::Layout;
 
-use crate::controller::{Joints, DOF, STATES};
+use crate::controller::{Joints, ScoutJoints, ScoutStates, ARMS};
+use crate::dims::{check_dim, LawAlloc};
 use crate::error::ControlError;
+use sdre::StateDim;
 
 /// Where the Riccati gain of each step comes from. Whatever the source, the
 /// control law is the same.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum GainSource {
+#[derive(Debug, Clone, PartialEq)]
+pub enum GainSourceOf<J: Dim>
+where
+    DefaultAllocator: Allocator<J>,
+{
     /// Solve the SDRE at the current state every step (warm-started CARE; for
     /// OSMC with [`Horizon::Finite`] the finite-horizon gain of eqs 8-12).
     Exact,
@@ -21,7 +28,7 @@ pub enum GainSource {
         /// Highest order of the series.
         max_order: usize,
         /// Paper's precomputed series, or the general online recursion.
-        form: PsaForm,
+        form: PsaFormOf<J>,
     },
     /// The gain of the first step, held for the whole run (`K_dot = 0`).
     Frozen,
@@ -41,9 +48,16 @@ pub enum SdreBaseline {
     Regulator,
 }
 
+/// The Scout's gain source.
+pub type GainSource = GainSourceOf<ScoutJoints>;
+impl Copy for GainSource {}
+
 /// The two forms of the PSA.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum PsaForm {
+#[derive(Debug, Clone, PartialEq)]
+pub enum PsaFormOf<J: Dim>
+where
+    DefaultAllocator: Allocator<J>,
+{
     /// The paper's form `A(x) = A_0 + g(x) dA_0` (eq 32 with the substitution
     /// before eq 35), all terms computed offline, `K = sum g^n K_n` online
     /// (eq 38). For the Scout the SDC pair is not exactly of that form; the
@@ -55,15 +69,19 @@ pub enum PsaForm {
     /// What lies off the direction is the approximation's error.
     Series {
         /// Expansion posture (typically the task's start).
-        from: Joints,
+        from: OVector<f64, J>,
         /// Posture that sets the direction (typically the task's far end).
-        to: Joints,
+        to: OVector<f64, J>,
     },
     /// The general form: `dA(x) = A(x) - A_0`, `dS(x) = S(x) - S_0` about the
     /// first step's pair, each term one Lyapunov solve online with the stored
     /// Schur form (exact in the limit of many terms, but 10x slower).
     General,
 }
+
+/// The Scout's PSA form.
+pub type PsaForm = PsaFormOf<ScoutJoints>;
+impl Copy for PsaForm {}
 
 /// Which Riccati gain the OSMC sliding surface (eq 3) uses.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -141,8 +159,11 @@ pub enum Switching {
 
 /// How far the real plant may be from the controller's nominal model: the
 /// source of the bounds F and D of eqs (18)-(21).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct UncertaintyBounds {
+#[derive(Debug, Clone, PartialEq)]
+pub struct UncertaintyBoundsOf<J: Dim>
+where
+    DefaultAllocator: Allocator<J>,
+{
     /// Relative deviation of every link's mass and inertia, |eps| <= this (e.g. 0.1).
     pub inertia: f64,
     /// Relative deviation of every friction coefficient (eq 41).
@@ -150,35 +171,85 @@ pub struct UncertaintyBounds {
     /// Relative deviation of the payload mass.
     pub payload: f64,
     /// Bound on an unmodelled matched torque disturbance per joint (N m).
-    pub disturbance: Joints,
+    pub disturbance: OVector<f64, J>,
 }
 
-impl Default for UncertaintyBounds {
+/// The Scout's uncertainty bounds.
+pub type UncertaintyBounds = UncertaintyBoundsOf<ScoutJoints>;
+impl Copy for UncertaintyBounds {}
+
+impl<J: Dim> UncertaintyBoundsOf<J>
+where
+    DefaultAllocator: Allocator<J>,
+{
     /// 10 % on inertial parameters, 20 % on friction, 10 % on the payload,
-    /// 0.01 N m of unmodelled torque per joint (about 1 % of stall torque).
-    fn default() -> Self {
+    /// 0.01 N m of unmodelled torque per joint (about 1 % of the Scout's
+    /// stall torque), for `n` joints.
+    pub fn defaults(n: usize) -> Self {
         Self {
             inertia: 0.1,
             friction: 0.2,
             payload: 0.1,
-            disturbance: Joints::repeat(0.01),
+            disturbance: OVector::from_element_generic(J::from_usize(n), nalgebra::U1, 0.01),
         }
     }
 }
 
-/// Everything the two controllers are configured with.
+impl Default for UncertaintyBounds {
+    /// [`UncertaintyBoundsOf::defaults`] for the Scout's joints.
+    fn default() -> Self {
+        Self::defaults(crate::controller::DOF)
+    }
+}
+
+/// The load-distribution weights `Qbar_i` of eqs (43)-(46), one symmetric
+/// positive definite matrix per arm: `[Matrix3; 2]` for the Scout,
+/// `Vec<DMatrix>` for any layout.
+pub trait LoadWeights: Clone + std::fmt::Debug + PartialEq + Send {
+    /// The weights as dynamic matrices, arm by arm.
+    fn matrices(&self) -> Vec<DMatrix<f64>>;
+}
+
+impl LoadWeights for [Matrix3<f64>; ARMS] {
+    fn matrices(&self) -> Vec<DMatrix<f64>> {
+        self.iter()
+            .map(|w| DMatrix::from_column_slice(3, 3, w.as_slice()))
+            .collect()
+    }
+}
+
+impl LoadWeights for Vec<DMatrix<f64>> {
+    fn matrices(&self) -> Vec<DMatrix<f64>> {
+        self.clone()
+    }
+}
+
+/// Table IV's input weight `R = 0.01 I`.
+const R_WEIGHT: f64 = 0.01;
+/// Table IV's state weight `Q = 100 I`.
+const Q_WEIGHT: f64 = 100.0;
+/// The reaching rate of eq (23) on every joint.
+const ETA: f64 = 0.1;
+
+/// Everything the two controllers are configured with, for joint dimension
+/// `J`, state dimension `X` and load weights `W` ([`Settings`] for the
+/// Scout, [`DynSettings`] for any layout).
 #[allow(non_snake_case)]
 #[derive(Debug, Clone, PartialEq)]
-pub struct Settings {
-    /// Input weight R (Table IV: 0.01 I6), symmetric positive definite.
-    pub R: SMatrix<f64, DOF, DOF>,
-    /// State weight Q (Table IV: 100 I12), symmetric positive semi-definite.
-    pub Q: SMatrix<f64, STATES, STATES>,
-    /// Load-distribution weights Qbar_r, Qbar_l (Table IV: identity; the
-    /// table's `I_6x6` covers the robot's six joints, one 3 x 3 block per arm).
-    pub load_weights: [Matrix3<f64>; 2],
+pub struct SettingsOf<J: Dim, X: Dim, W>
+where
+    DefaultAllocator: Allocator<J, J> + Allocator<X, X> + Allocator<J>,
+{
+    /// Input weight R (Table IV: 0.01 I), symmetric positive definite.
+    pub R: OMatrix<f64, J, J>,
+    /// State weight Q (Table IV: 100 I), symmetric positive semi-definite.
+    pub Q: OMatrix<f64, X, X>,
+    /// Load-distribution weights Qbar_i, one per arm (Table IV: identity;
+    /// the table's `I_6x6` covers the Scout's six joints, one 3 x 3 block
+    /// per arm).
+    pub load_weights: W,
     /// Where the gain comes from.
-    pub gain: GainSource,
+    pub gain: GainSourceOf<J>,
     /// OSMC: steady or finite-horizon gain.
     pub horizon: Horizon,
     /// Continuous-time (the paper's) or discrete-time gain design.
@@ -190,9 +261,9 @@ pub struct Settings {
     /// continuous loop.
     pub switching: Switching,
     /// OSMC: reaching rates eta of eq (23), > 0.
-    pub eta: Joints,
+    pub eta: OVector<f64, J>,
     /// OSMC: uncertainty the correction gain must cover.
-    pub uncertainty: UncertaintyBounds,
+    pub uncertainty: UncertaintyBoundsOf<J>,
     /// The payload mass the controller assumes (kg), for the load
     /// feed-forward of eq (51).
     pub payload_mass: f64,
@@ -206,27 +277,97 @@ pub struct Settings {
     pub sdre_baseline: SdreBaseline,
 }
 
-impl Default for Settings {
+/// The Scout's settings.
+pub type Settings = SettingsOf<ScoutJoints, ScoutStates, [Matrix3<f64>; ARMS]>;
+/// The settings of any layout.
+pub type DynSettings = SettingsOf<Dyn, Dyn, Vec<DMatrix<f64>>>;
+
+impl<J: Dim, X: Dim, W> SettingsOf<J, X, W>
+where
+    DefaultAllocator: Allocator<J, J> + Allocator<X, X> + Allocator<J>,
+{
     /// The paper's weights (Table IV), the finite-horizon gain over the 6 s
     /// task with `F = Q` (the final state weighted like the running state),
-    /// and the defaults given in each field's doc.
-    fn default() -> Self {
+    /// and the defaults given in each field's doc, for `n` joints and the
+    /// given load weights.
+    fn table_iv(n: usize, load_weights: W) -> Self {
+        let (j, x) = (J::from_usize(n), X::from_usize(2 * n));
         Self {
-            R: SMatrix::identity() * 0.01,
-            Q: SMatrix::identity() * 100.0,
-            load_weights: [Matrix3::identity(); 2],
-            gain: GainSource::Exact,
+            R: OMatrix::identity_generic(j, j) * R_WEIGHT,
+            Q: OMatrix::identity_generic(x, x) * Q_WEIGHT,
+            load_weights,
+            gain: GainSourceOf::Exact,
             horizon: Horizon::Finite {
                 final_time: 6.0,
-                final_weight: 100.0,
+                final_weight: Q_WEIGHT,
             },
             design: Design::Continuous,
             switching: Switching::BoundaryLayer { lambda: 500.0 },
-            eta: Joints::repeat(0.1),
-            uncertainty: UncertaintyBounds::default(),
+            eta: OVector::from_element_generic(j, nalgebra::U1, ETA),
+            uncertainty: UncertaintyBoundsOf::defaults(n),
             payload_mass: 0.0,
             load_split: scout_dyn::LoadSplit::Equal,
             sdre_baseline: SdreBaseline::Full,
+        }
+    }
+}
+
+impl Default for Settings {
+    /// Table IV for the Scout (see [`DynSettings::for_layout`]).
+    fn default() -> Self {
+        Self::table_iv(crate::controller::DOF, [Matrix3::identity(); ARMS])
+    }
+}
+
+impl DynSettings {
+    /// Table IV for `layout`: `R = 0.01 I_n`, `Q = 100 I_2n`, identity load
+    /// weights per arm, and the other defaults of [`Settings::default`].
+    pub fn for_layout(layout: &Layout) -> Self {
+        let weights = layout
+            .arms
+            .iter()
+            .map(|a| DMatrix::identity(a.dof(), a.dof()))
+            .collect();
+        Self::table_iv(layout.inputs(), weights)
+    }
+}
+
+impl From<&Settings> for DynSettings {
+    /// The Scout's settings as dynamic-size settings.
+    fn from(s: &Settings) -> Self {
+        let v = |x: &Joints| DVector::from_column_slice(x.as_slice());
+        let gain = match s.gain {
+            GainSource::Exact => GainSourceOf::Exact,
+            GainSource::Frozen => GainSourceOf::Frozen,
+            GainSource::Psa { max_order, form } => GainSourceOf::Psa {
+                max_order,
+                form: match form {
+                    PsaForm::General => PsaFormOf::General,
+                    PsaForm::Series { from, to } => PsaFormOf::Series {
+                        from: v(&from),
+                        to: v(&to),
+                    },
+                },
+            },
+        };
+        DynSettings {
+            R: DMatrix::from_column_slice(s.R.nrows(), s.R.ncols(), s.R.as_slice()),
+            Q: DMatrix::from_column_slice(s.Q.nrows(), s.Q.ncols(), s.Q.as_slice()),
+            load_weights: s.load_weights.matrices(),
+            gain,
+            horizon: s.horizon,
+            design: s.design,
+            switching: s.switching,
+            eta: v(&s.eta),
+            uncertainty: UncertaintyBoundsOf {
+                inertia: s.uncertainty.inertia,
+                friction: s.uncertainty.friction,
+                payload: s.uncertainty.payload,
+                disturbance: v(&s.uncertainty.disturbance),
+            },
+            payload_mass: s.payload_mass,
+            load_split: s.load_split,
+            sdre_baseline: s.sdre_baseline,
         }
     }
 }
@@ -242,10 +383,10 @@ fn finite(name: &'static str, v: &[f64]) -> Result<(), ControlError> {
     }
 }
 
-fn symmetric<const N: usize>(
-    name: &'static str,
-    m: &SMatrix<f64, N, N>,
-) -> Result<(), ControlError> {
+fn symmetric<D: Dim>(name: &'static str, m: &OMatrix<f64, D, D>) -> Result<(), ControlError>
+where
+    DefaultAllocator: Allocator<D, D>,
+{
     let asym = (m - m.transpose()).abs().max();
     if asym > 1e-12 * m.abs().max().max(1e-300) {
         return Err(ControlError::InvalidSetting {
@@ -256,30 +397,81 @@ fn symmetric<const N: usize>(
     Ok(())
 }
 
-impl Settings {
+impl<J: Dim, X: StateDim, W: LoadWeights> SettingsOf<J, X, W>
+where
+    DefaultAllocator: LawAlloc<J, X>,
+{
+    /// Checks every setting, and its sizes against `layout`; the error
+    /// names the first bad one.
+    pub fn validate_for(&self, layout: &Layout) -> Result<(), ControlError> {
+        let n = layout.inputs();
+        let size = |name: &'static str, expected: usize, found: usize| {
+            if expected == found {
+                Ok(())
+            } else {
+                Err(ControlError::Dimension {
+                    name,
+                    expected,
+                    found,
+                })
+            }
+        };
+        if check_dim::<J>("joints", n).is_err() || check_dim::<X>("states", 2 * n).is_err() {
+            return Err(ControlError::UnsupportedModel(format!(
+                "the fixed-size controllers are for {} joints, the robot has {n} \
+                 (arms of {:?} joints): use the dynamic-size controllers for this layout",
+                J::try_to_usize().unwrap_or(n),
+                layout.arm_dofs(),
+            )));
+        }
+        size("R rows", n, self.R.nrows())?;
+        size("Q rows", 2 * n, self.Q.nrows())?;
+        size("eta", n, self.eta.len())?;
+        size(
+            "uncertainty.disturbance",
+            n,
+            self.uncertainty.disturbance.len(),
+        )?;
+        let weights = self.load_weights.matrices();
+        size("load_weights", layout.arm_count(), weights.len())?;
+        for (w, arm) in weights.iter().zip(&layout.arms) {
+            size("load_weights rows", arm.dof(), w.nrows())?;
+            size("load_weights columns", arm.dof(), w.ncols())?;
+        }
+        if let GainSourceOf::Psa {
+            form: PsaFormOf::Series { from, to },
+            ..
+        } = &self.gain
+        {
+            size("gain.from", n, from.len())?;
+            size("gain.to", n, to.len())?;
+        }
+        self.validate()
+    }
+
     /// Checks every setting; the error names the first bad one.
     pub fn validate(&self) -> Result<(), ControlError> {
         finite("R", self.R.as_slice())?;
         finite("Q", self.Q.as_slice())?;
         symmetric("R", &self.R)?;
         symmetric("Q", &self.Q)?;
-        if self.R.cholesky().is_none() {
+        if self.R.clone().cholesky().is_none() {
             return Err(ControlError::InvalidSetting {
                 name: "R",
                 reason: "must be positive definite".into(),
             });
         }
-        let q_min = self.Q.symmetric_eigenvalues().min();
+        let q_min = self.Q.clone().symmetric_eigenvalues().min();
         if q_min < -1e-12 * self.Q.abs().max() {
             return Err(ControlError::InvalidSetting {
                 name: "Q",
                 reason: format!("must be positive semi-definite (smallest eigenvalue {q_min:e})"),
             });
         }
-        for w in &self.load_weights {
+        for w in &self.load_weights.matrices() {
             finite("load_weights", w.as_slice())?;
             symmetric("load_weights", w)?;
-            if w.cholesky().is_none() {
+            if w.clone().cholesky().is_none() {
                 return Err(ControlError::InvalidSetting {
                     name: "load_weights",
                     reason: "each Qbar must be positive definite".into(),
@@ -287,7 +479,7 @@ impl Settings {
             }
         }
         match self.gain {
-            GainSource::Psa { max_order, .. } if max_order == 0 || max_order > 32 => {
+            GainSourceOf::Psa { max_order, .. } if max_order == 0 || max_order > 32 => {
                 return Err(ControlError::InvalidSetting {
                     name: "gain.max_order",
                     reason: format!("must be in 1..=32 (got {max_order})"),
@@ -320,7 +512,7 @@ impl Settings {
                     reason: format!("the control period must be finite and > 0 (got {period})"),
                 });
             }
-            if matches!(self.gain, GainSource::Psa { .. }) {
+            if matches!(self.gain, GainSourceOf::Psa { .. }) {
                 return Err(ControlError::InvalidSetting {
                     name: "design",
                     reason: "the discrete design solves the DARE: use the exact or the frozen \

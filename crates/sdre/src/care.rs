@@ -145,6 +145,7 @@ impl Subsystem {
         Ok(Subsystem {
             solver,
             p: RiccatiProblem {
+                psd_work: crate::problem::psd_work(k),
                 A: z.clone(),
                 S: z.clone(),
                 Q: z.clone(),
@@ -270,6 +271,28 @@ where
         crate::checks::check_shape("guess", guess, self.n, self.n)?;
         let report = self.run(p, Start::Predicted(guess))?;
         Ok(self.solution(report))
+    }
+
+    /// As [`Self::solve_predicted`] (or [`Self::solve`] when `guess` is
+    /// `None`), with the solution copied into `K` instead of returned: a
+    /// control loop's call that allocates nothing for any dimension.
+    pub fn solve_predicted_into(
+        &mut self,
+        p: &RiccatiProblem<D>,
+        guess: Option<&Mat<D>>,
+        K: &mut Mat<D>,
+    ) -> Result<CareReport> {
+        self.check_size(p)?;
+        crate::checks::check_shape("K", K, self.n, self.n)?;
+        let report = match guess {
+            Some(g) => {
+                crate::checks::check_shape("guess", g, self.n, self.n)?;
+                self.run(p, Start::Predicted(g))?
+            }
+            None => self.run(p, Start::Last)?,
+        };
+        K.copy_from(&self.K);
+        Ok(report)
     }
 
     /// The solve behind every public entry point: split into independent

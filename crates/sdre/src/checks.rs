@@ -169,22 +169,51 @@ where
     DefaultAllocator: StateAlloc<D>,
 {
     let n = m.nrows();
-    let amax = m.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+    let mut heap = Vec::new();
+    if n * n > LARGEST_FIXED_LEN {
+        heap.resize(n * n, 0.0);
+    }
+    psd_test(m.as_slice(), n, false, &mut heap)
+}
+
+/// [`is_psd`] of the symmetrised `(m + m') / 2` (the entries as
+/// `blas1::symmetrize` forms them), with `heap` (at least `n^2` long when
+/// `n^2` exceeds the stack buffer) as the scratch: allocation-free.
+pub(crate) fn is_psd_symmetrised<D: StateDim>(m: &Mat<D>, heap: &mut [f64]) -> bool
+where
+    DefaultAllocator: StateAlloc<D>,
+{
+    psd_test(m.as_slice(), m.nrows(), true, heap)
+}
+
+/// The shifted Cholesky test of [`is_psd`] on the column-major `n x n`
+/// `m`, symmetrised first when `symmetrise`.
+fn psd_test(m: &[f64], n: usize, symmetrise: bool, heap: &mut [f64]) -> bool {
+    // On the stack for the control loop's sizes (this check runs whenever
+    // a problem's S or Q is set); in the caller's buffer otherwise.
+    let mut stack = [0.0f64; LARGEST_FIXED_LEN];
+    let shifted: &mut [f64] = if n * n <= stack.len() {
+        &mut stack[..n * n]
+    } else if heap.len() >= n * n {
+        &mut heap[..n * n]
+    } else {
+        return false;
+    };
+    shifted.copy_from_slice(&m[..n * n]);
+    if symmetrise {
+        for j in 0..n {
+            for i in 0..j {
+                let v = 0.5 * (shifted[j * n + i] + shifted[i * n + j]);
+                shifted[j * n + i] = v;
+                shifted[i * n + j] = v;
+            }
+        }
+    }
+    let amax = shifted.iter().fold(0.0f64, |a, x| a.max(x.abs()));
     if amax == 0.0 {
         return true;
     }
     let delta = 1e-12 * (n as f64) * amax;
-    // On the stack for the control loop's sizes (this check runs whenever
-    // a problem's S or Q is set); a heap copy otherwise.
-    let mut stack = [0.0f64; LARGEST_FIXED_LEN];
-    let mut heap = Vec::new();
-    let shifted: &mut [f64] = if n * n <= stack.len() {
-        &mut stack[..n * n]
-    } else {
-        heap.resize(n * n, 0.0);
-        &mut heap
-    };
-    shifted.copy_from_slice(m.as_slice());
     for i in 0..n {
         shifted[i * n + i] += delta;
     }

@@ -189,6 +189,28 @@ where
         })
     }
 
+    /// As [`Self::gain_predicted`], with `K` and `K_dot` copied into the
+    /// given matrices (`K_ss` stays in [`Self::care_solver`]'s last
+    /// solution): allocates nothing for any dimension. Returns the CARE
+    /// report.
+    pub fn gain_into(
+        &mut self,
+        p: &RiccatiProblem<D>,
+        F: &Mat<D>,
+        tau: f64,
+        guess: Option<&Mat<D>>,
+        K: &mut Mat<D>,
+        K_dot: &mut Mat<D>,
+    ) -> Result<CareReport> {
+        let n = p.n();
+        check_shape("K", K, n, n)?;
+        check_shape("K_dot", K_dot, n, n)?;
+        let (_, care) = self.run(p, F, tau, guess)?;
+        K.copy_from(&self.k);
+        K_dot.copy_from(&self.kdot);
+        Ok(care)
+    }
+
     /// The gain into `self.k`, `self.kdot` (and `K_ss` into the CARE
     /// solver's warm state): the inner rcond and the CARE report.
     fn run(

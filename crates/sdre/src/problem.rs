@@ -4,7 +4,7 @@
 #![allow(non_snake_case)]
 
 use crate::blas1::symmetrize;
-use crate::checks::{check_finite, check_shape, check_symmetric, is_psd};
+use crate::checks::{check_finite, check_shape, check_symmetric, is_psd, is_psd_symmetrised};
 use crate::dims::{InputAlloc, Mat, StateAlloc, StateDim};
 use crate::error::{Result, SdreError};
 use nalgebra::{Cholesky, DefaultAllocator, Dim, OMatrix};
@@ -29,6 +29,18 @@ where
     pub(crate) A: Mat<D>,
     pub(crate) S: Mat<D>,
     pub(crate) Q: Mat<D>,
+    /// Scratch of the PSD test of [`Self::set_pair`] for the sizes whose
+    /// copy does not fit on the stack (empty otherwise).
+    pub(crate) psd_work: Vec<f64>,
+}
+
+/// The scratch of the PSD test for `n` states.
+pub(crate) fn psd_work(n: usize) -> Vec<f64> {
+    if n * n > crate::fixed_size::LARGEST_FIXED_LEN {
+        vec![0.0; n * n]
+    } else {
+        Vec::new()
+    }
 }
 
 impl<D: StateDim> RiccatiProblem<D>
@@ -77,6 +89,7 @@ where
         let mut Qs = Q.clone();
         symmetrize(&mut Qs);
         Ok(Self {
+            psd_work: psd_work(A.nrows()),
             A: A.clone(),
             S,
             Q: Qs,
@@ -103,6 +116,7 @@ where
             return Err(SdreError::SNotPositiveSemidefinite);
         }
         Ok(Self {
+            psd_work: psd_work(A.nrows()),
             A: A.clone(),
             S: Ss,
             Q: Qs,
@@ -135,13 +149,12 @@ where
         check_finite("A", A)?;
         check_finite("S", S)?;
         check_symmetric("S", S)?;
-        let mut Ss = S.clone();
-        symmetrize(&mut Ss);
-        if !is_psd(&Ss) {
+        if !is_psd_symmetrised(S, &mut self.psd_work) {
             return Err(SdreError::SNotPositiveSemidefinite);
         }
         self.A.copy_from(A);
-        self.S = Ss;
+        self.S.copy_from(S);
+        symmetrize(&mut self.S);
         Ok(())
     }
 

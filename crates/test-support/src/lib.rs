@@ -8,6 +8,8 @@
 //! - [`coupled`]: a coupled problem of the Scout's shape at any size (the
 //!   dense solver benches);
 //! - [`files`]: scratch directories;
+//! - [`robots`]: two Pandas side by side and TIAGo dual (shared torso), for
+//!   the controllers of any layout;
 //! - `mcap` (feature `mcap`): an MCAP file read back with every message
 //!   checked against its channel's JSON Schema.
 
@@ -16,6 +18,7 @@ pub mod coupled;
 pub mod files;
 #[cfg(feature = "mcap")]
 pub mod mcap;
+pub mod robots;
 pub mod scout;
 
 pub use alloc::{allocations_in, CountingAlloc};
