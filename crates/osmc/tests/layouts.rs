@@ -14,6 +14,13 @@ use scout_dyn::Robot;
 use test_support::robots;
 use test_support::scout::{state_and_reference, Q0, Q1};
 
+/// A fixed-size controller and its dynamic-size twin, named.
+type Pair = (
+    String,
+    Box<dyn Controller>,
+    Box<dyn Controller<nalgebra::Dyn, DynStepOutput>>,
+);
+
 #[global_allocator]
 static ALLOC: test_support::CountingAlloc = test_support::CountingAlloc;
 
@@ -107,11 +114,7 @@ fn the_dynamic_path_on_the_scout_equals_the_fixed_size_path() {
     let layout = Robot::scout().layout();
     for (name, settings) in scout_cases() {
         let general = DynSettings::from(&settings);
-        let pairs: Vec<(
-            String,
-            Box<dyn Controller>,
-            Box<dyn Controller<_, DynStepOutput>>,
-        )> = vec![
+        let pairs: Vec<Pair> = vec![
             (
                 format!("osmc/{name}"),
                 Box::new(Osmc::new(Robot::scout(), &settings).unwrap()),
