@@ -457,9 +457,17 @@ where
     /// The discrete-time design of the Scout, one 6-state, 3-input DARE per
     /// arm (see [`ScoutArms`]).
     DiscreteScout(Box<ScoutArms>),
+    /// The continuous-time design of the Scout, one 6-state problem per arm
+    /// at fixed size (see [`ScoutArms`]).
+    ContinuousScout(Box<[GainScheduler<U6>; SCOUT_ARMS]>),
 }
 
-/// The Scout's discrete-time design solved per arm. sdre's DARE splits
+/// The Scout's gains solved per arm at fixed size. The continuous design:
+/// sdre splits the Scout's 12-state problem into its arms itself, but
+/// solves the blocks at dynamic size, which costs 20 % more instructions
+/// per step than two 6-state problems at fixed size (OSMC exact
+/// finite-horizon step 291 483 against 242 668, SDRE exact 141 106 against
+/// 114 872). The discrete design: sdre's DARE splits
 /// independent subsystems in its cold doubling but not in its warm Newton
 /// (Hewer) steps, which a control loop runs: the whole 12-state warm DARE
 /// costs more than the two arms' problems and its Stein solver meets new
@@ -511,12 +519,7 @@ impl ScoutArms {
     where
         DefaultAllocator: LawAlloc<J, X>,
     {
-        if !layout.is_scout() {
-            return Ok(None);
-        }
-        let (s0, s1) = (scout_arm_states(0), scout_arm_states(1));
-        let (j0, j1) = ([0, 1, 2], [3, 4, 5]);
-        if !uncoupled(Q, [&s0, &s1], [&s0, &s1]) || !uncoupled(R, [&j0, &j1], [&j0, &j1]) {
+        if !Self::applies(layout, Q, R) {
             return Ok(None);
         }
         let arm = |a: usize| {
@@ -528,6 +531,26 @@ impl ScoutArms {
         Ok(Some(ScoutArms {
             arms: [arm(0)?, arm(1)?],
         }))
+    }
+
+    /// True for the fixed-size controllers of the Scout's layout with `Q`,
+    /// `R` not coupling the arms (the dynamic-size controllers hand the
+    /// whole problem to sdre on every layout).
+    #[allow(non_snake_case)]
+    fn applies<J: Dim, X: StateDim>(
+        layout: &scout_dyn::Layout,
+        Q: &Mat<X>,
+        R: &OMatrix<f64, J, J>,
+    ) -> bool
+    where
+        DefaultAllocator: LawAlloc<J, X>,
+    {
+        let (s0, s1) = (scout_arm_states(0), scout_arm_states(1));
+        let (j0, j1) = ([0, 1, 2], [3, 4, 5]);
+        X::try_to_usize().is_some()
+            && layout.is_scout()
+            && uncoupled(Q, [&s0, &s1], [&s0, &s1])
+            && uncoupled(R, [&j0, &j1], [&j0, &j1])
     }
 
     fn has_gain(&self) -> bool {
@@ -632,6 +655,15 @@ where
                 Some(arms) => Kind::DiscreteScout(Box::new(arms)),
                 None => Kind::Discrete(Box::new(DiscreteGain::new(Q, R, period, frozen)?)),
             }
+        } else if !matches!(source, Source::Psa { .. }) && ScoutArms::applies(layout, Q, R) {
+            // (The PSA series stays whole: its scheduling variable g(x) of
+            // the whole pair is not that of each arm.)
+            let arm = |a: usize| {
+                let idx = scout_arm_states(a);
+                let q = SMatrix::<f64, 6, 6>::from_fn(|i, j| Q[(idx[i], idx[j])]);
+                GainScheduler::<U6>::new(source, horizon, &q)
+            };
+            Kind::ContinuousScout(Box::new([arm(0)?, arm(1)?]))
         } else {
             Kind::Continuous(Box::new(GainScheduler::new(source, horizon, Q)?))
         };
@@ -654,7 +686,7 @@ where
         match &self.kind {
             Kind::Continuous(g) => g.subsystems(),
             Kind::Discrete(_) => 1,
-            Kind::DiscreteScout(_) => SCOUT_ARMS,
+            Kind::DiscreteScout(_) | Kind::ContinuousScout(_) => SCOUT_ARMS,
         }
     }
 
@@ -670,6 +702,15 @@ where
         match &mut self.kind {
             Kind::Continuous(g) => g.prepare_series(A0, S0, A1, S1),
             Kind::Discrete(_) | Kind::DiscreteScout(_) => Ok(()),
+            Kind::ContinuousScout(arms) => {
+                for (a, g) in arms.iter_mut().enumerate() {
+                    let idx = scout_arm_states(a);
+                    let arm =
+                        |m: &Mat<X>| SMatrix::<f64, 6, 6>::from_fn(|i, j| m[(idx[i], idx[j])]);
+                    g.prepare_series(&arm(A0), &arm(S0), &arm(A1), &arm(S1))?;
+                }
+                Ok(())
+            }
         }
     }
 
@@ -679,6 +720,7 @@ where
             Kind::Continuous(g) => g.has_gain(),
             Kind::Discrete(g) => g.has_gain(),
             Kind::DiscreteScout(g) => g.has_gain(),
+            Kind::ContinuousScout(arms) => arms.iter().all(|g| g.has_gain()),
         }
     }
 
@@ -688,6 +730,7 @@ where
             Kind::Continuous(g) => g.reset(),
             Kind::Discrete(g) => g.reset(),
             Kind::DiscreteScout(g) => g.reset(),
+            Kind::ContinuousScout(arms) => arms.iter_mut().for_each(|g| g.reset()),
         }
     }
 
@@ -713,6 +756,22 @@ where
                 self.feedback.copy_from(&g.K);
             }
             Kind::DiscreteScout(g) => g.update(A, B, &mut self.K, &mut self.feedback)?,
+            Kind::ContinuousScout(arms) => {
+                // Only the arm blocks are written: the cross-arm blocks of K
+                // and K_dot stay zero from construction on.
+                for (a, g) in arms.iter_mut().enumerate() {
+                    let idx = scout_arm_states(a);
+                    let arm =
+                        |m: &Mat<X>| SMatrix::<f64, 6, 6>::from_fn(|i, j| m[(idx[i], idx[j])]);
+                    g.update(t, &arm(A), &arm(S))?;
+                    for (j, &cj) in idx.iter().enumerate() {
+                        for (i, &ri) in idx.iter().enumerate() {
+                            self.K[(ri, cj)] = g.K[(i, j)];
+                            self.K_dot[(ri, cj)] = g.K_dot[(i, j)];
+                        }
+                    }
+                }
+            }
         }
         Ok(())
     }
