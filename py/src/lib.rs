@@ -66,5 +66,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sim::run_dlcc, m)?)?;
     m.add_function(wrap_pyfunction!(sim::physical_limit, m)?)?;
     m.add_function(wrap_pyfunction!(recording::write_recording, m)?)?;
+    m.add_function(wrap_pyfunction!(recording::internal_force, m)?)?;
     Ok(())
 }

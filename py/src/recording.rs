@@ -6,7 +6,7 @@ use std::collections::BTreeMap;
 
 use ::dlcc::{ArmRecord, McapRecorder, StepRecord};
 use nalgebra::Vector3;
-use numpy::{PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use numpy::{IntoPyArray, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use osmc::{Joints, ARMS, DOF};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -162,4 +162,40 @@ pub(crate) fn write_recording(
     }
     let written = rec.finish().map_err(dlcc_err)?;
     Ok(written.display().to_string())
+}
+
+/// The internal force of a two-gripper grasp at each sample (N,):
+/// `load_force` (N, 2, 3), the force the payload exerts on each gripper, and
+/// `ee_position` (N, 2, 3), the grippers' positions, as in the `load_share`
+/// channel of the MCAP recording (`dlcc::internal_force`).
+#[pyfunction]
+pub(crate) fn internal_force<'py>(
+    py: Python<'py>,
+    load_force: PyReadonlyArrayDyn<'py, f64>,
+    ee_position: PyReadonlyArrayDyn<'py, f64>,
+) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
+    let shape = load_force.shape().to_vec();
+    for (name, a) in [("load_force", &load_force), ("ee_position", &ee_position)] {
+        if a.shape().len() != 3 || a.shape()[1..] != [ARMS, 3] || a.shape()[0] != shape[0] {
+            return Err(err(
+                Kind::Shape,
+                format!(
+                    "{name} must have shape (N, {ARMS}, 3) like load_force, got {:?}",
+                    a.shape()
+                ),
+            ));
+        }
+    }
+    let (f, p) = (load_force.as_array(), ee_position.as_array());
+    let out: Vec<f64> = (0..shape[0])
+        .map(|i| {
+            let arms: [ArmRecord; ARMS] = std::array::from_fn(|a| ArmRecord {
+                position: Vector3::from_fn(|k, _| p[[i, a, k]]),
+                load_force: Vector3::from_fn(|k, _| f[[i, a, k]]),
+                ..ArmRecord::default()
+            });
+            ::dlcc::internal_force(&arms)
+        })
+        .collect();
+    Ok(numpy::ndarray::Array1::from(out).into_pyarray(py))
 }

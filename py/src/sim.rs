@@ -118,6 +118,10 @@ fn records<'py>(py: Python<'py>, r: &[StepRecord], d: &Bound<'py, PyDict>) -> Py
     d.set_item("ee_desired", v3(&|a| a.desired))?;
     d.set_item("ee_error", v3(&|a| a.error))?;
     d.set_item("load_force", v3(&|a| a.load_force))?;
+    d.set_item(
+        "internal_force",
+        Array1::from_iter(r.iter().map(|s| ::dlcc::internal_force(&s.arms))).into_pyarray(py),
+    )?;
     let sc = |f: &dyn Fn(&::dlcc::ArmRecord) -> f64| {
         Array2::from_shape_fn((n, ARMS), |(i, a)| f(&r[i].arms[a])).into_pyarray(py)
     };

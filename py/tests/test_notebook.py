@@ -41,10 +41,11 @@ def test_reproduce_paper_notebook_runs():
     errors = [o for o in outputs if o.get("output_type") == "error"]
     assert not errors, errors
     # Every cell that names a figure drew exactly one, and they cover the
-    # paper's Figs. 3, 4, 9 and 10 and the attachment / distribution / SDRE bars.
+    # paper's Figs. 3, 4, 9 and 10, the attachment / distribution / SDRE bars, the
+    # load shares and the Qbar sweep.
     pngs = runner.figures(nb)
     assert {"fig03_torques.png", "fig04_errors.png", "fig09_dlcc_trials.png",
-            "fig10_dlcc.png", "dlcc_variants.png"} <= set(pngs)
+            "fig10_dlcc.png", "dlcc_variants.png", "load_split.png", "qbar_sweep.png"} <= set(pngs)
     assert all(data.startswith(b"\x89PNG") for data in pngs.values())
     assert _digests() == before
 

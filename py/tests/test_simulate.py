@@ -62,6 +62,27 @@ def test_simulate_arrays():
     assert abs(len(r2["t"]) - (n - 1) / 10 - 1) <= 1
 
 
+def test_internal_force_is_the_pull_along_the_grip_line():
+    """The run's internal force against its definition in numpy: half the
+    difference of the gripper forces along the unit vector from the right
+    to the left gripper; a hand-made pull of 2 N per gripper gives +2 N.
+    Bad shapes are ShapeErrors."""
+    run = cooparm.simulate(None, controller="osmc", payload=0.5)
+    f, p = run["load_force"], run["ee_position"]
+    e = p[:, 1] - p[:, 0]
+    e /= np.linalg.norm(e, axis=1, keepdims=True)
+    expected = 0.5 * np.einsum("ij,ij->i", f[:, 0] - f[:, 1], e)
+    assert run["internal_force"].shape == (len(run["t"]),)
+    np.testing.assert_allclose(run["internal_force"], expected, rtol=0, atol=1e-12)
+    assert np.abs(run["internal_force"]).max() > 0.1  # eq (46) squeezes on this path
+    line = np.array([[[0.0, -0.15, 0.3], [0.0, 0.15, 0.3]]])
+    weight = np.array([0.3, 0.0, -4.0])
+    pulled = np.array([[weight + [0.0, 2.0, 0.0], weight - [0.0, 2.0, 0.0]]])
+    np.testing.assert_allclose(cooparm.internal_force(pulled, line), [2.0], atol=1e-12)
+    with pytest.raises(cooparm.ShapeError, match="ee_position"):
+        cooparm.internal_force(pulled, line[:, :1])
+
+
 def test_simulate_osmc_default():
     """The paper's controller on the default scenario (the CLI's default run)."""
     r = cooparm.simulate()

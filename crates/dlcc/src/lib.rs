@@ -53,4 +53,4 @@ pub use path::{
     JointReference, Path, PathSurvey, ReferenceSettings, ReferenceTable, TaskPoint, TimeSplit,
     ZPath,
 };
-pub use record::{ArmRecord, StepRecord, TrialRecord};
+pub use record::{internal_force, ArmRecord, StepRecord, TrialRecord};

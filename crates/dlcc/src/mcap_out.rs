@@ -41,7 +41,7 @@ use serde_json::{json, Value};
 
 use crate::error::{DlccError, Result};
 use crate::output_file::{Input, OutputFile};
-use crate::record::{ArmRecord, StepRecord, TrialRecord};
+use crate::record::{internal_force, StepRecord, TrialRecord};
 
 /// The schema name Foxglove recognises for joint states.
 pub const JOINT_STATES_SCHEMA: &str = "foxglove.JointStates";
@@ -629,22 +629,10 @@ pub fn schema(name: &str) -> Value {
     }
 }
 
-/// The internal force of a two-gripper grasp: half the difference of the
-/// forces the payload exerts on the grippers along the unit vector `e` from
-/// the right to the left gripper, `(f_R - f_L) . e / 2` (N; > 0 when the arms
-/// pull the payload apart). Zero for coincident grippers.
-pub fn internal_force(arms: &[ArmRecord; ARMS]) -> f64 {
-    let d = arms[1].position - arms[0].position;
-    let len = d.norm();
-    if len == 0.0 {
-        return 0.0;
-    }
-    (arms[0].load_force - arms[1].load_force).dot(&d) / (2.0 * len)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::record::ArmRecord;
     use crate::record::BindingLimit;
     use std::collections::HashMap;
 

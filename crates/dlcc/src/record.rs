@@ -54,6 +54,19 @@ pub struct StepRecord {
     pub arms: [ArmRecord; ARMS],
 }
 
+/// The internal force of a two-gripper grasp: half the difference of the
+/// forces the payload exerts on the grippers along the unit vector `e` from
+/// the right to the left gripper, `(f_R - f_L) . e / 2` (N; > 0 when the arms
+/// pull the payload apart). Zero for coincident grippers.
+pub fn internal_force(arms: &[ArmRecord; ARMS]) -> f64 {
+    let d = arms[1].position - arms[0].position;
+    let len = d.norm();
+    if len == 0.0 {
+        return 0.0;
+    }
+    (arms[0].load_force - arms[1].load_force).dot(&d) / (2.0 * len)
+}
+
 /// `(R_e - R_ed, E)` of eq (59).
 pub fn tracking_error(actual: &Vector3<f64>, desired: &Vector3<f64>) -> (Vector3<f64>, f64) {
     let e = actual - desired;

@@ -76,6 +76,7 @@ from ._core import (
     dlyap,
     expm,
     finite_horizon_gain,
+    internal_force,
     lyap,
     psa_general,
     psa_series,
@@ -94,7 +95,7 @@ __all__ = [
     "dlyap", "sylvester", "expm", "discretise_zoh", "finite_horizon_gain",
     "psa_series", "psa_general", "PsaSeries", "PsaGeneral",
     "Robot", "Osmc", "Sdre", "StepResult", "Payload", "LoadDistribution", "TrialMonitor",
-    "simulate", "dlcc", "physical_limit", "default_config", "config_to_toml",
+    "simulate", "dlcc", "physical_limit", "default_config", "config_to_toml", "internal_force",
     "read_mcap",
 ]
 
@@ -416,6 +417,7 @@ def simulate(config: ConfigLike = None, controller: str = "osmc",
     ``clipped`` (N, 6) bool; ``s`` (N, 6) sliding variables;
     ``ee_position``, ``ee_desired``, ``ee_error``, ``load_force`` (N, 2, 3)
     m, N; ``ee_error_norm`` (N, 2) m (E(t), eq 59); ``load_share`` (N, 2) %;
+    ``internal_force`` (N,) N (see :func:`internal_force`);
     and the summary ``failure`` (None or dict), ``max_error``, ``rms_error``,
     ``peak_torque``, ``peak_command``, ``saturated_time``, ``first_clip``,
     ``mean_load_share``, ``simulated_time``, ``controller``, ``timing``,

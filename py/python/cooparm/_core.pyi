@@ -369,6 +369,13 @@ class LoadDistribution:
                    balance: Literal["force", "force_and_moment"] = "force") -> Dict[str, F64]:
         """``force`` (arms, 3) N on each end effector, ``percent`` (arms,), ``u`` (dof,)."""
 
+def internal_force(load_force: ArrayLike, ee_position: ArrayLike) -> F64:
+    """The internal force of a two-gripper grasp at each sample (N,) N: half
+    the difference of the forces the payload exerts on the grippers
+    (``load_force`` (N, 2, 3)) along the unit vector from the right to the
+    left gripper (``ee_position`` (N, 2, 3)); > 0 when the arms pull the
+    payload apart (the ``load_share`` channel's ``internal_force``)."""
+
 def write_recording(path: str, result: Dict[str, Any], urdf: str, config_toml: str,
                     extra: Sequence[Tuple[str, str, str, Sequence[str]]],
                     metadata: Dict[str, str]) -> str: ...

@@ -570,7 +570,7 @@ def _run(plant: Plant, ctrl, record: bool, monitor: Optional[TrialMonitor],
                                 dtype=bool if key == "clipped" else float)
     out["payload_position"] = out["payload_pose"][:, :3]
     out["payload_quat"] = out.pop("payload_pose")[:, 3:]
-    out["internal_force"] = internal_force(out["grip_force"], out["ee_position"])
+    out["internal_force"] = _core.internal_force(out["grip_force"], out["ee_position"])
     out.update({
         "failure": failure,
         "max_error": max_error.tolist(),
@@ -602,17 +602,6 @@ def _run(plant: Plant, ctrl, record: bool, monitor: Optional[TrialMonitor],
         },
     })
     return out
-
-
-def internal_force(grip_force: np.ndarray, ee_position: np.ndarray) -> np.ndarray:
-    """The internal (squeeze) force of a two-gripper grasp (N,): half the
-    difference of the two gripper forces along the line between the
-    grippers, positive when the payload pulls them towards each other."""
-    if grip_force.shape[0] == 0 or grip_force.shape[1] != 2:
-        return np.zeros(grip_force.shape[0])
-    axis = ee_position[:, 1] - ee_position[:, 0]
-    axis = axis / np.linalg.norm(axis, axis=1, keepdims=True)
-    return 0.5 * np.einsum("ij,ij->i", grip_force[:, 0] - grip_force[:, 1], axis)
 
 
 def simulate(config: ConfigLike = None, controller: str = "osmc",
