@@ -17,6 +17,13 @@ use crate::observer::Observer;
 use crate::options::{DriveOptions, Estimator, SdreWeights};
 use crate::sdre_poles::{check_pole, rate_limited_sdre_weights, sdre_fastest_pole_on_path};
 
+// The serial link carries the joints of the fixed-size Scout controllers
+// the drive loop runs: one size, checked when this crate is compiled.
+const _: () = assert!(
+    JOINTS == osmc::DOF,
+    "due_link::JOINTS must equal the Scout controllers' osmc::DOF"
+);
+
 /// The most controller steps a run of `duration` seconds at `rate_hz` takes
 /// in the drive loop: one per period, `ceil(duration rate)`; one more for
 /// the deadline that the loop's rounding of the period to nanoseconds may
