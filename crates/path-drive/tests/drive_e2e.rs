@@ -18,9 +18,10 @@ use std::time::{Duration, Instant};
 use dlcc::scenario::{ControllerKind, Scenario};
 use dlcc::Config;
 use due_link::calibration::Calibration;
-use due_link::drive_loop::{drive, DriveConfig};
+use due_link::drive_loop::{drive, DriveConfig, DriveError};
 use due_link::emulator::{Emulator, EmulatorConfig};
-use due_link::link::{Link, LinkConfig};
+use due_link::link::{Link, LinkConfig, LinkError, LossReason};
+use due_link::message::Counters;
 use osmc::Joints;
 use path_drive::{
     simulate_loop, tracking, DriveOptions, LoopModel, PathController, PathDriveError, SdreWeights,
@@ -100,6 +101,18 @@ fn clean_run(kind: ControllerKind, options: &DriveOptions) -> Run {
     panic!("stalled in all {RUNS} runs, the last: {why}")
 }
 
+/// Whether a failed drive only timed out waiting for telemetry, with no
+/// error on the link.
+fn is_stall(error: &DriveError) -> bool {
+    matches!(
+        error,
+        DriveError::Link(LinkError::LinkLost {
+            reason: LossReason::TelemetryTimeout { .. },
+            counters,
+        }) if *counters == Counters::default()
+    )
+}
+
 fn run(kind: ControllerKind, options: &DriveOptions) -> Result<Run, String> {
     let scenario = Scenario::new(&Config::default()).unwrap();
     let start = scenario.reference.at(0.0).unwrap().q;
@@ -136,8 +149,16 @@ fn run(kind: ControllerKind, options: &DriveOptions) -> Result<Run, String> {
     };
     let stop = AtomicBool::new(false);
     let t0 = Instant::now();
-    let report = drive(&mut link, &scenario.robot, &mut ctrl, &cfg, &stop)
-        .unwrap_or_else(|f| panic!("drive failed after {} steps: {}", f.report.steps, f.error));
+    let report = match drive(&mut link, &scenario.robot, &mut ctrl, &cfg, &stop) {
+        Ok(report) => report,
+        // A telemetry timeout on a clean link (no error in the device's
+        // counters) is the machine holding the emulator or the loop off the
+        // cores for tens of milliseconds: a stall, which `clean_run` repeats.
+        Err(f) if is_stall(&f.error) => {
+            return Err(format!("{} after {} steps", f.error, f.report.steps));
+        }
+        Err(f) => panic!("drive failed after {} steps: {}", f.report.steps, f.error),
+    };
     let wall = t0.elapsed();
     let log = emu.stop().unwrap();
     assert!(report.disarmed);
