@@ -307,6 +307,7 @@ pub(crate) fn dlcc_err(e: ::dlcc::DlccError) -> PyErr {
         | E::BranchJump { .. }
         | E::Control(_)
         | E::Diverged { .. }
+        | E::ClosedChainSingular { .. }
         | E::Cancelled { .. }
         | E::Recording { .. }
         | E::OutputRefused { .. } => err(Kind::Simulation, e.to_string()),

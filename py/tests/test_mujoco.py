@@ -231,6 +231,27 @@ def test_rigid_half_kilo_halved_split_error_traces_agree():
     assert diff <= 0.2 * scale, (diff, scale)
 
 
+def test_closed_chain_half_kilo_error_traces_agree():
+    """0.5 kg held rigidly with the default eq-46 split, both plants closing
+    the chain (cooparm's ``closed_chain`` plant, MuJoCo's connect
+    equalities): E(t) agree within 20 % of cooparm's largest at every
+    control instant, both hold the grippers the payload's width apart, and
+    their grip forces carry the weight alike."""
+    cfg = {"payload": {"attachment": "closed_chain"}}
+    ours, theirs = run_both(cfg, 0.5, None)
+    assert theirs["failure"] is None and ours["failure"] is None
+    scale = max(ours["max_error"])
+    diff = np.abs(ours["ee_error_norm"] - theirs["ee_error_norm"]).max()
+    assert diff <= 0.2 * scale, (diff, scale)
+    width = np.linalg.norm(np.subtract(*cooparm.default_config()["path"]["grip_offsets"]))
+    for run in (ours, theirs):
+        gap = np.linalg.norm(run["ee_position"][:, 1] - run["ee_position"][:, 0], axis=1)
+        assert np.abs(gap - width).max() < 1e-5
+    weight = 0.5 * cooparm.GRAVITY
+    for forces in (ours["load_force"], theirs["grip_force"]):
+        assert abs(-forces[:, :, 2].sum(axis=1).mean() - weight) < 0.05 * weight
+
+
 def test_recording_has_cooparms_channels_and_the_plants(tmp_path):
     spec = importlib.util.spec_from_file_location("check_mcap", ROOT / "scripts" / "check_mcap.py")
     checker = importlib.util.module_from_spec(spec)

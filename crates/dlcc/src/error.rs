@@ -152,6 +152,13 @@ pub enum DlccError {
         /// What is there.
         refusal: crate::output_file::OutputRefusal,
     },
+    /// The constrained dynamics of a payload closing the chain between the
+    /// grippers has no unique solution at this state.
+    #[error("the payload closing the chain cannot be solved: {what} is singular")]
+    ClosedChainSingular {
+        /// Which system.
+        what: &'static str,
+    },
     /// The recording file cannot be created, written or finished.
     #[error("MCAP recording '{path}': {reason}")]
     Recording {

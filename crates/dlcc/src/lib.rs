@@ -12,6 +12,7 @@
 //! | [`path`] | task-space paths of the payload (Z path, line, waypoints) with a quintic time law, and the joint references `x_des` by closed-form IK |
 //! | [`config`] | the TOML configuration with every default visible, validated at the door; its commented template generated from the same definitions |
 //! | [`names`] | enumerations chosen by name (`named_enum!`): one parsing rule and error for the file, the CLI and Python |
+//! | [`closed_chain`] | a payload held rigidly between the grippers, closing the chain: the internal force is the constraint's |
 //! | [`rope`] | a payload hanging on two ropes from the grippers: its own states, tension-only rope forces |
 //! | [`record`] | per-step and per-trial records: states, references, torques and clipping, sliding variables, `E(t)` of eq (59), load shares |
 //! | [`mcap_out`] | the MCAP recording (JSON channels for Foxglove, `foxglove.JointStates` for its 3D panel), written atomically |
@@ -28,6 +29,7 @@
 //! `toml` + `serde`, linear algebra `nalgebra`.
 #![allow(non_snake_case)]
 
+pub mod closed_chain;
 pub mod config;
 pub mod error;
 mod fixed_len;

@@ -15,6 +15,11 @@
 //! continuous in the mass (the optimal split adds an internal force even to
 //! a zero wrench).
 //!
+//! Or the payload closes the chain between the grippers
+//! ([`PerturbedPlant::with_closed_chain`], the model of
+//! [`crate::closed_chain`]): the grippers cannot move apart, and the forces
+//! on them are the constraint's.
+//!
 //! Or the payload hangs on two ropes ([`PerturbedPlant::with_ropes`], the
 //! model of [`crate::rope`]): it has its own states, integrated with the
 //! arms', and the arms feel only the rope forces at the grippers.
@@ -26,6 +31,7 @@ use scout_dyn::{
     Share,
 };
 
+use crate::closed_chain::ClosedChain;
 use crate::error::{DlccError, Result};
 use crate::rope::{PayloadState, Ropes};
 
@@ -70,6 +76,7 @@ pub struct PerturbedPlant {
     load: LoadDistribution,
     split: LoadSplit,
     ropes: Option<Ropes>,
+    closed: Option<ClosedChain>,
     shares: [Share; ARMS],
     u_scratch: [f64; DOF],
     jac: [nalgebra::SMatrix<f64, 6, DOF>; ARMS],
@@ -127,6 +134,7 @@ impl PerturbedPlant {
             load,
             split,
             ropes: None,
+            closed: None,
             shares: [Share {
                 force: Vector3::zeros(),
                 percent: 0.0,
@@ -141,6 +149,14 @@ impl PerturbedPlant {
     pub fn with_ropes(mut self, ropes: Ropes) -> PerturbedPlant {
         self.ropes = Some(ropes);
         self
+    }
+
+    /// The same plant with the payload closing the chain between the
+    /// grippers, gripped at `grips` (offsets from its centre, one per end
+    /// effector; the split is then unused).
+    pub fn with_closed_chain(mut self, grips: &[Vector3<f64>]) -> Result<PerturbedPlant> {
+        self.closed = Some(ClosedChain::new(&self.robot, grips, self.payload.mass)?);
+        Ok(self)
     }
 
     /// The ropes the payload hangs on, if it does.
@@ -230,11 +246,18 @@ impl PerturbedPlant {
         let rope = ropes.forces(&p, &v, payload);
         *payload_acceleration = rope.payload_acceleration(&self.robot.gravity);
         let forces = rope.on_grippers(self.payload.mass);
+        self.set_shares(&forces);
+        self.apply_shares(tau, qdd)
+    }
+
+    /// `self.shares` from the forces on the grippers: each one's share is its
+    /// force's component along the total, in percent of it.
+    fn set_shares(&mut self, forces: &[Vector3<f64>; ARMS]) {
         let total_force: Vector3<f64> = forces.iter().sum();
         let total_sq = total_force.norm_squared();
         for (share, f) in self.shares.iter_mut().zip(forces) {
             *share = Share {
-                force: f,
+                force: *f,
                 percent: if total_sq > 0.0 {
                     100.0 * f.dot(&total_force) / total_sq
                 } else {
@@ -242,7 +265,6 @@ impl PerturbedPlant {
                 },
             };
         }
-        self.apply_shares(tau, qdd)
     }
 
     /// `q_ddot` of eq (39) under the applied torques `tau`, the payload's
@@ -265,6 +287,19 @@ impl PerturbedPlant {
         }
         self.robot
             .update(&mut self.data, state.q.as_slice(), state.qd.as_slice())?;
+        if let Some(closed) = self.closed.as_mut() {
+            let mut forces = [Vector3::zeros(); ARMS];
+            closed.accelerations(
+                &self.robot,
+                &mut self.data,
+                state.qd.as_slice(),
+                tau.as_slice(),
+                qdd.as_mut_slice(),
+                &mut forces,
+            )?;
+            self.set_shares(&forces);
+            return Ok(());
+        }
         let wrench = self.payload.wrench_on_arms(
             &self.robot.gravity,
             &reference.object_acceleration,

@@ -17,7 +17,9 @@
 //!   grippers, so `u = u_opt(t; m) + s b(t)` with `b = -J_R^T e + J_L^T e`,
 //!   and the largest `m` at an instant is a two-variable linear programme
 //!   (solved exactly by its vertices, [`max_payload_lp`]): the upper bound of
-//!   every split, whatever the controllers command;
+//!   every split, whatever the controllers command, and the limit of a
+//!   payload closing the chain ([`crate::closed_chain`]), whose internal
+//!   force is whatever the torques make it;
 //! - [`LimitModel::Ropes`]: the payload hangs on ropes ([`crate::rope`]) from
 //!   grippers that follow the path exactly, and swings: its motion is
 //!   integrated along the path (RK4 at a quarter of the sampling step, at

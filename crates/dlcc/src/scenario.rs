@@ -176,6 +176,16 @@ impl Scenario {
             &self.settings.load_weights,
             self.plant_split(),
         )?;
+        if self.config.payload.attachment == Attachment::ClosedChain {
+            let grips: Vec<nalgebra::Vector3<f64>> = self
+                .config
+                .path
+                .grip_offsets
+                .iter()
+                .map(|g| nalgebra::Vector3::from(*g))
+                .collect();
+            return plant.with_closed_chain(&grips);
+        }
         Ok(match self.ropes()? {
             Some(ropes) => plant.with_ropes(ropes),
             None => plant,
@@ -188,7 +198,7 @@ impl Scenario {
     pub fn plant_split(&self) -> LoadSplit {
         match self.config.payload.attachment {
             Attachment::Rigid => self.settings.load_split,
-            Attachment::Halved | Attachment::Ropes => LoadSplit::Equal,
+            Attachment::Halved | Attachment::Ropes | Attachment::ClosedChain => LoadSplit::Equal,
         }
     }
 
@@ -324,6 +334,11 @@ impl Scenario {
     pub fn physical_limit(&self) -> Result<PhysicalLimit> {
         if let Some(ropes) = self.ropes()? {
             return self.physical_limit_of(LimitModel::Ropes(ropes));
+        }
+        // Held by a closed chain, the internal force is whatever the
+        // torques make it: the bound of every split.
+        if self.config.payload.attachment == Attachment::ClosedChain {
+            return self.physical_limit_of(LimitModel::BestInternalForce);
         }
         self.physical_limit_of(match self.plant_split() {
             LoadSplit::Optimal => LimitModel::Optimal,

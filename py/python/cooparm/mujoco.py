@@ -24,7 +24,10 @@ robot's URDF and the configuration:
   load gets the inertia of a uniform sphere of radius
   :data:`POINT_LOAD_RADIUS`, since a free body needs one; no torque acts on
   its rotation, so it changes nothing else), held by the grippers:
-  ``attachment="rigid"``: one MuJoCo ``connect`` equality per gripper at its
+  ``attachment="rigid"`` or ``"closed_chain"`` (the same MuJoCo model: in
+  MuJoCo a held payload always closes the chain, where cooparm's ``rigid``
+  plant imposes the distribution's forces on free arms and its
+  ``closed_chain`` plant holds them as MuJoCo does): one MuJoCo ``connect`` equality per gripper at its
   grip offset (the weld constraint without its orientation part: a 3-DOF arm
   cannot hold an orientation, and two full welds would leave the 6 joints
   and the payload's 6 degrees of freedom with 12 constraints, no motion);
@@ -83,7 +86,7 @@ __all__ = [
 ]
 
 #: How the grippers hold the payload.
-ATTACHMENTS = ("rigid", "ropes", "none")
+ATTACHMENTS = ("rigid", "closed_chain", "ropes", "none")
 #: How eq (41) is put into MuJoCo (see the module docstring).
 FRICTION_MODELS = ("native", "eq41")
 #: Radius (m) of the uniform sphere whose inertia a point load gets.
@@ -230,7 +233,8 @@ class Plant:
         # A rigid grasp closes the chain even with nothing to carry: cooparm's
         # rigid plant transmits the commanded internal force at 0 kg too, so
         # the payload body stays, with a mass too small to matter.
-        self._has_payload = self.attachment == "rigid" or (
+        self._held = self.attachment in ("rigid", "closed_chain")
+        self._has_payload = self._held or (
             self.attachment == "ropes" and self.payload_mass > 0.0)
         if self._has_payload:
             m = max(self.payload_mass, MASSLESS_PAYLOAD)
@@ -242,7 +246,7 @@ class Plant:
                 self._payload_start = self._payload_start + _hanging_offset(
                     grips - ties, float(rope_length), np.asarray(robot.gravity_vector, float))
             body = spec.worldbody.add_body(name="payload", pos=self._payload_start)
-            if self.attachment == "rigid":
+            if self._held:
                 body.add_freejoint(name="payload_free")
             else:
                 # The ropes' payload translates and does not rotate, as
@@ -261,7 +265,7 @@ class Plant:
             hard = [0.99, 0.999, 0.001, 0.5, 2.0]
             for e, ee in enumerate(ees):
                 site = spec.body(ee).add_site(name=f"grip_{_ARM_NAMES[e]}")
-                if self.attachment == "rigid":
+                if self._held:
                     # The grip point on the payload (its offset from the
                     # centre) held at the gripper's point: site to site, so no
                     # anchor is computed from the model's reference pose.
@@ -292,7 +296,7 @@ class Plant:
         self.actuator_ids = np.array([m.actuator(f"{n}_motor").id for n in names])
         self._payload_id = m.body("payload").id if self._has_payload else -1
         self._constraint_ids = []
-        if self._has_payload and self.attachment == "rigid":
+        if self._has_payload and self._held:
             self._constraint_ids = [m.equality(f"grip_{a}").id for a in _ARM_NAMES[:len(ees)]]
         elif self._has_payload:
             self._constraint_ids = [m.tendon(f"rope_{a}").id for a in _ARM_NAMES[:len(ees)]]
@@ -314,7 +318,7 @@ class Plant:
         _mj.mj_resetData(m, d)
         d.qpos[self.qadr] = q
         d.qvel[self.dadr] = qd
-        if self._has_payload and self.attachment == "rigid":
+        if self._has_payload and self._held:
             adr = m.jnt_qposadr[m.body_jntadr[self._payload_id]]
             d.qpos[adr:adr + 3] = self._payload_start
             d.qpos[adr + 3:adr + 7] = [1.0, 0.0, 0.0, 0.0]
@@ -365,7 +369,7 @@ class Plant:
             return out
         nefc = d.nefc
         types, ids, force = d.efc_type[:nefc], d.efc_id[:nefc], d.efc_force[:nefc]
-        if self.attachment == "rigid":
+        if self._held:
             for e, eq in enumerate(self._constraint_ids):
                 rows = np.flatnonzero((types == _EQUALITY) & (ids == eq))
                 # connect(payload, gripper): the row force acts on the payload
@@ -614,7 +618,7 @@ def simulate(config: ConfigLike = None, controller: str = "osmc",
     the controller at ``simulation.control_rate`` with a zero-order hold).
 
     Same arguments and result fields as :func:`cooparm.simulate` (``timing``
-    is always ``"sampled"``), plus ``attachment`` (``"rigid"``, ``"ropes"``,
+    is always ``"sampled"``), plus ``attachment`` (``"rigid"``, ``"closed_chain"``, ``"ropes"``,
     ``"none"``; default ``payload.attachment``), ``rope_length`` (m; default
     ``payload.rope_length``), ``friction`` (``"native"``,
     ``"eq41"``), ``timestep`` (MuJoCo's step, s; default

@@ -198,6 +198,13 @@ named_enum! {
         /// whatever the controllers command: no internal force (the textbook
         /// baseline).
         Halved = "halved",
+        /// A rigid body gripped at one point per gripper through a ball
+        /// joint, closing the chain: the grippers cannot move apart, and the
+        /// internal force is the constraint's, not what the controllers
+        /// command (`dlcc::closed_chain`; MuJoCo's `connect` equality). The
+        /// payload is a point mass at its centre, which must lie between the
+        /// grip points.
+        ClosedChain = "closed_chain",
         /// Each gripper holds a rope (`rope_length`, tied to the payload at
         /// `rope_attachments`) from which the payload hangs and swings: its
         /// own states, tension only, along the rope (the paper's experiment,
