@@ -9,6 +9,7 @@ scaling under a uniform mass deviation, static equilibrium of the payload).
 
 import importlib.util
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -16,6 +17,7 @@ import pytest
 
 import cooparm
 import cooparm.mujoco as cm
+from real_robots import ROBOTS, urdf_path
 
 ROOT = Path(__file__).resolve().parents[2]
 NOMINAL = {"uncertainty": {"mass": 0.0, "inertia": 0.0, "friction": 0.0, "payload": 0.0}}
@@ -41,6 +43,68 @@ def test_open_loop_model_equals_cooparm(rng):
         for e, ee in enumerate(robot.end_effectors):
             p, _ = robot.forward_kinematics(q, ee)
             np.testing.assert_allclose(plant.ee_positions()[e], p, rtol=0, atol=1e-12)
+
+
+def _mujoco_import(urdf):
+    """MuJoCo's import of a maker's URDF as the plant imports it
+    (``_spec_from_urdf``), without its collision meshes (contacts are off)
+    and without the inertia of links whose inertia matrix has a negative
+    eigenvalue (MuJoCo refuses them; in example-robot-data these are TIAGo's
+    two antenna links, welded to its fixed base, so they move with nothing;
+    had one moved, M and the bias forces below would disagree)."""
+    text = re.sub(r"<collision\b.*?</collision>", "", urdf, flags=re.S)
+
+    def drop_bad_inertia(link):
+        m = re.search(r'<inertia\s+([^>]*)/>', link.group(0))
+        if not m:
+            return link.group(0)
+        v = dict(re.findall(r'(\w+)="([^"]*)"', m.group(1)))
+        i = np.array([[v["ixx"], v["ixy"], v["ixz"]], [v["ixy"], v["iyy"], v["iyz"]],
+                      [v["ixz"], v["iyz"], v["izz"]]], dtype=float)
+        if np.linalg.eigvalsh(i).min() >= 0.0:
+            return link.group(0)
+        return re.sub(r"<inertial\b.*?</inertial>", "", link.group(0), flags=re.S)
+
+    text = re.sub(r"<link\b[^>]*>.*?</link>", drop_bad_inertia, text, flags=re.S)
+    return cm._spec_from_urdf(text).compile()
+
+
+@pytest.mark.parametrize("name", [n for n in ROBOTS if n != "torso_tree"])
+def test_open_loop_real_robots_equal_cooparm(name):
+    """The makers' URDFs (example-robot-data): MuJoCo's mass matrix, bias
+    forces and end-effector positions on the moving joints, with cooparm's
+    locked joints held at cooparm's values, equal cooparm's to 1e-12 of their
+    size at random states."""
+    import mujoco
+
+    path = urdf_path(name)
+    _, ees, locks = ROBOTS[name]
+    robot = cooparm.Robot.from_urdf(path, ees, locked=locks)
+    model = _mujoco_import(path.read_text())
+    data = mujoco.MjData(model)
+    dof = np.array([model.jnt_dofadr[model.joint(n).id] for n in robot.joint_names])
+    qadr = np.array([model.jnt_qposadr[model.joint(n).id] for n in robot.joint_names])
+    lo, hi = robot.joint_limits
+    lo, hi = np.maximum(lo, -math.pi), np.minimum(hi, math.pi)
+    r = np.random.default_rng(len(name))
+
+    def close(ours, theirs):
+        np.testing.assert_allclose(ours, theirs, rtol=0, atol=1e-12 * max(1.0, np.abs(theirs).max()))
+
+    for _ in range(10):
+        q, qd = r.uniform(lo, hi), r.uniform(-1, 1, robot.dof)
+        data.qpos[:] = 0.0
+        data.qvel[:] = 0.0
+        for joint, _, value, _ in robot.locked_joints:
+            data.qpos[model.jnt_qposadr[model.joint(joint).id]] = value
+        data.qpos[qadr], data.qvel[dof] = q, qd
+        mujoco.mj_forward(model, data)
+        full = np.zeros((model.nv, model.nv))
+        mujoco.mj_fullM(model, data, full)
+        close(robot.mass_matrix(q), full[np.ix_(dof, dof)])
+        close(robot.rnea(q, qd, np.zeros(robot.dof)), data.qfrc_bias[dof])
+        for ee in ees:
+            close(robot.forward_kinematics(q, ee)[0], data.xpos[model.body(ee).id])
 
 
 def test_plant_deviations_scale_the_dynamics(rng):
