@@ -13,6 +13,7 @@ mod convert;
 mod errors;
 mod load;
 mod model;
+mod payload_search;
 mod recording;
 mod sim;
 mod solvers;
@@ -57,6 +58,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<controllers::Sdre>()?;
     m.add_class::<controllers::StepResult>()?;
     m.add_class::<trial::TrialMonitor>()?;
+    m.add_class::<payload_search::PayloadSearch>()?;
     m.add_class::<load::Payload>()?;
     m.add_class::<load::LoadDistribution>()?;
     m.add_function(wrap_pyfunction!(sim::default_config_json, m)?)?;

@@ -303,3 +303,33 @@ def test_discrete_design_is_taken_from_the_configuration():
     with pytest.raises(cooparm.ConfigError) as e:
         cooparm.simulate({"controller": {"design": "hybrid"}})
     assert "gain design must be one of 'continuous', 'discrete' (got 'hybrid')" in str(e.value)
+
+
+def test_payload_search_walks_the_grid_of_fig_8():
+    """The DLCC search's walk against a known capacity of 850.4 g: raised
+    by the default 100 g from 0 until 900 g fails, then bisected in whole
+    grams to 850 g; a wider round (a k-section) ends at the same answer."""
+
+    def walk(width, capacity=0.8504):
+        s = cooparm.PayloadSearch(None, width=width)
+        tried = []
+        while not s.done:
+            round_ = s.round()
+            used = s.report([m <= capacity for m in round_])
+            tried += round_[:used]
+        return s, tried
+
+    s, tried = walk(1)
+    assert tried[:12] == pytest.approx([0.1 * k for k in range(10)] + [0.85, 0.875])
+    assert s.last_pass == pytest.approx(0.85) and s.first_fail == pytest.approx(0.851)
+    for width in (2, 3, 7):
+        assert walk(width)[0].last_pass == pytest.approx(0.85)
+    # Everything up to dlcc.max_payload passes: no failure, the DLCC is the max.
+    s, _ = walk(2, capacity=10.0)
+    assert s.last_pass == pytest.approx(3.0) and s.first_fail is None
+    with pytest.raises(cooparm.ShapeError):
+        cooparm.PayloadSearch(None).report([True, False])
+    with pytest.raises(cooparm.ConfigError, match="width"):
+        cooparm.PayloadSearch(None, width=0)
+    with pytest.raises(cooparm.ConfigError, match="dlcc.step"):
+        cooparm.PayloadSearch({"dlcc": {"step": -0.1}})

@@ -17,6 +17,7 @@
 //! | [`record`] | per-step and per-trial records: states, references, torques and clipping, sliding variables, `E(t)` of eq (59), load shares |
 //! | [`mcap_out`] | the MCAP recording (JSON channels for Foxglove, `foxglove.JointStates` for its 3D panel), written atomically |
 //! | [`stepper`] | a scenario's controller with its reference, stepped by an outside plant (Python, MuJoCo) |
+//! | [`payload_search`] | which payloads the DLCC search tries and in what order (raise, then bisect), shared by every plant |
 //! | [`trial`] | the trial predicate of the DLCC search (E(t) tolerance, torque criterion), shared by every plant |
 //! | [`output_file`] | an output file written under a temporary name and renamed when complete; which targets are refused (links, devices, FIFOs, inputs), stale temporaries removed |
 //!
@@ -38,6 +39,7 @@ pub mod mcap_out;
 pub mod names;
 pub mod output_file;
 pub mod path;
+pub mod payload_search;
 pub mod perturbed_plant;
 pub mod physical_limit;
 pub mod record;

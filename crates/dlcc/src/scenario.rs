@@ -367,6 +367,18 @@ impl Scenario {
         )
     }
 
+    /// The payload grid of the DLCC search (`[dlcc] start_payload`, `step`,
+    /// `refinement`, `max_payload`).
+    pub fn search_grid(&self) -> SearchGrid {
+        let d = &self.config.dlcc;
+        SearchGrid {
+            start: d.start_payload,
+            step: d.step,
+            refinement: d.refinement,
+            max: d.max_payload,
+        }
+    }
+
     /// The DLCC search for every requested controller and timing model, in
     /// parallel; `on_trial` is called from the worker threads.
     pub fn dlcc(
@@ -375,13 +387,7 @@ impl Scenario {
         cancel: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
         on_trial: &(dyn Fn(&TrialRecord) + Sync),
     ) -> Result<Vec<SearchResult>> {
-        let d = &self.config.dlcc;
-        let grid = SearchGrid {
-            start: d.start_payload,
-            step: d.step,
-            refinement: d.refinement,
-            max: d.max_payload,
-        };
+        let grid = self.search_grid();
         let jobs: Vec<(ControllerKind, Timing)> = self
             .timings()
             .into_iter()

@@ -4,20 +4,20 @@
 //! start value until a trial fails (the error tolerance of eq 59, or the
 //! torque criterion, see [`crate::simulate::TorqueRule`]), then bisect between
 //! the last passing and the first failing payload down to the refinement
-//! (default 1 g). Every trial is an independent simulation: the coarse scan
-//! runs several steps at once and the refinement probes several payloads a
-//! round (a k-section instead of a bisection), on the rayon pool, and the
-//! searches of several controllers and timing models run in parallel too. The
-//! answer is the sequential algorithm's on any number of cores: trials past
-//! the first failure are discarded. Bisection assumes that a trial that
-//! passes at some payload passes at every smaller one; the tests check it
-//! around the answer.
+//! (default 1 g); which payloads, in which order, is
+//! [`crate::payload_search`]. Every trial is an independent simulation: each
+//! round's trials run on the rayon pool, and the searches of several
+//! controllers and timing models run in parallel too. The answer is the
+//! sequential algorithm's on any number of cores. Bisection assumes that a
+//! trial that passes at some payload passes at every smaller one; the tests
+//! check it around the answer.
 
 use osmc::Controller;
 use rayon::prelude::*;
 
 use crate::error::Result;
 use crate::path::JointReference;
+use crate::payload_search::PayloadSearch;
 use crate::perturbed_plant::PerturbedPlant;
 use crate::record::{BindingLimit, TrialRecord};
 use crate::simulate::{simulate, Failure, Outcome, SimSettings};
@@ -169,82 +169,21 @@ pub fn search(
     // Trials run `width` at a time (independent simulations on the rayon
     // pool); the answer is that of the sequential algorithm whatever the
     // width, so it does not depend on the number of cores.
-    let width = rayon::current_num_threads().max(2) as u64;
-    let batch =
-        |grams: &[u64]| -> Result<Vec<Trial>> { grams.par_iter().map(|g| run(*g)).collect() };
-    let to_g = |kg: f64| (kg * 1000.0).round() as u64;
-    let (start, step, refine, max) = (
-        to_g(grid.start),
-        to_g(grid.step).max(1),
-        to_g(grid.refinement).max(1),
-        to_g(grid.max),
-    );
-    // Coarse scan: start, start + step, ... up to the first failure.
+    let width = rayon::current_num_threads().max(2);
+    let mut walk = PayloadSearch::new(grid, width)?;
     let mut last_pass: Option<Trial> = None;
     let mut first_fail: Option<Trial> = None;
-    let mut next = start;
-    'scan: loop {
-        let grams: Vec<u64> = (0..width)
-            .map(|k| next + k * step)
-            .take_while(|g| *g < max + step)
-            .map(|g| g.min(max))
-            .collect::<std::collections::BTreeSet<u64>>()
-            .into_iter()
-            .collect();
-        if grams.is_empty() {
-            break;
-        }
-        for trial in batch(&grams)? {
-            // Trials past the first failure are discarded, as if never run.
-            if first_fail.is_some() {
-                break;
-            }
+    while !walk.is_done() {
+        let round = walk.round();
+        let results: Vec<Trial> = round.par_iter().map(|g| run(*g)).collect::<Result<_>>()?;
+        let verdicts: Vec<bool> = results.iter().map(Trial::passed).collect();
+        let used = walk.report(&round, &verdicts);
+        for trial in results.into_iter().take(used) {
             record(&trial, &mut trials);
             if trial.passed() {
                 last_pass = Some(trial);
             } else {
                 first_fail = Some(trial);
-            }
-        }
-        let last = grams.last().copied().unwrap_or(max);
-        if first_fail.is_some() || last >= max {
-            break 'scan;
-        }
-        next = last + step;
-    }
-    // k-section between the last pass and the first fail: `width` probes a
-    // round, keeping the sub-interval where the verdict changes.
-    if let (Some(lo), Some(hi)) = (&last_pass, &first_fail) {
-        let (mut lo_g, mut hi_g) = (to_g(lo.payload), to_g(hi.payload));
-        while hi_g - lo_g > refine {
-            let span = hi_g - lo_g;
-            let probes: Vec<u64> = (1..=width)
-                .map(|k| lo_g + span * k / (width + 1))
-                .filter(|g| *g > lo_g && *g < hi_g)
-                .collect::<std::collections::BTreeSet<u64>>()
-                .into_iter()
-                .collect();
-            if probes.is_empty() {
-                break;
-            }
-            let results = batch(&probes)?;
-            let mut new_hi = None;
-            for trial in results {
-                if new_hi.is_some() {
-                    break;
-                }
-                record(&trial, &mut trials);
-                let g = to_g(trial.payload);
-                if trial.passed() {
-                    lo_g = g;
-                    last_pass = Some(trial);
-                } else {
-                    new_hi = Some(g);
-                    first_fail = Some(trial);
-                }
-            }
-            if let Some(h) = new_hi {
-                hi_g = h;
             }
         }
     }

@@ -19,7 +19,8 @@ Scenario (crate ``dlcc``)
 Controllers (crate ``osmc``), stepped by an outside plant
     :class:`Osmc`, :class:`Sdre` (``step(t, q, qd) -> tau``, ``last``:
     :class:`StepResult`), :class:`Payload`, :class:`LoadDistribution`,
-    :class:`TrialMonitor` (the DLCC trial predicate, for any plant).
+    :class:`TrialMonitor` (the DLCC trial predicate, for any plant),
+    :class:`PayloadSearch` (the DLCC search's payloads and their order).
     A second plant, MuJoCo: ``import cooparm.mujoco`` (optional dependency,
     ``pip install "./py[mujoco]"``).
 Errors
@@ -95,6 +96,7 @@ __all__ = [
     "dlyap", "sylvester", "expm", "discretise_zoh", "finite_horizon_gain",
     "psa_series", "psa_general", "PsaSeries", "PsaGeneral",
     "Robot", "Osmc", "Sdre", "StepResult", "Payload", "LoadDistribution", "TrialMonitor",
+    "PayloadSearch",
     "simulate", "dlcc", "physical_limit", "default_config", "config_to_toml", "internal_force",
     "read_mcap",
 ]
@@ -386,6 +388,33 @@ class TrialMonitor(_core.TrialMonitor):
 
     def __new__(cls, config: ConfigLike = None):
         return super().__new__(cls, **_config_args(config))
+
+
+class PayloadSearch(_core.PayloadSearch):
+    """Which payloads the DLCC search (Fig. 8) tries and in what order, the
+    walk cooparm's own search makes, for a plant outside it: raised by
+    ``dlcc.step`` from ``dlcc.start_payload`` until a trial fails (or
+    ``dlcc.max_payload`` passes), then the interval between the last pass and
+    the first failure narrowed to ``dlcc.refinement``, in whole grams.
+
+    ``PayloadSearch(config=None, width=1)``: ``config`` as for
+    :func:`simulate`; ``width`` payloads a round (a k-section; the answer does
+    not depend on it, since verdicts past a round's first failure are
+    discarded).
+
+    * ``round() -> list of kg``: the payloads to try next, ascending; empty
+      when ``done``.
+    * ``report(passed) -> int``: the round's verdicts in its order (``True``:
+      passed); returns how many count.
+    * ``done``, ``last_pass`` (kg: the DLCC once done, ``None`` if nothing
+      passed), ``first_fail`` (kg, ``None`` if everything passed).
+
+    Raises :class:`ConfigError` for a bad configuration or width,
+    :class:`ShapeError` for a verdict list of the wrong length.
+    """
+
+    def __new__(cls, config: ConfigLike = None, width: int = 1):
+        return super().__new__(cls, width=width, **_config_args(config))
 
 
 def default_config() -> Dict[str, Any]:

@@ -347,6 +347,21 @@ class TrialMonitor:
     @property
     def period(self) -> float: ...
 
+class PayloadSearch:
+    """The DLCC search's payloads and their order (``cooparm.PayloadSearch`` takes ``config=``)."""
+    def __new__(cls, toml: Optional[str] = None, json: Optional[str] = None,
+                path: Optional[str] = None, width: int = 1) -> PayloadSearch: ...
+    def round(self) -> List[float]:
+        """The payloads (kg, ascending) of the next round; empty when done."""
+    def report(self, passed: Sequence[bool]) -> int:
+        """The round's verdicts in its order; how many count (up to the first failure)."""
+    @property
+    def done(self) -> bool: ...
+    @property
+    def last_pass(self) -> Optional[float]: ...
+    @property
+    def first_fail(self) -> Optional[float]: ...
+
 class Payload:
     """A rigid payload (eq 40): mass (kg), inertia about its centre (3, 3), world axes."""
     def __init__(self, mass: float, inertia: Optional[ArrayLike] = None) -> None: ...

@@ -78,7 +78,8 @@ except ImportError as e:  # pragma: no cover - exercised without the extra
         "(or pip install mujoco)"
     ) from e
 
-from . import ConfigLike, InvalidInputError, Osmc, Sdre, SimulationError, TrialMonitor, _core
+from . import (ConfigLike, InvalidInputError, Osmc, PayloadSearch, Sdre, SimulationError,
+               TrialMonitor, _core)
 
 __all__ = [
     "ATTACHMENTS", "FRICTION_MODELS", "INTEGRATORS", "POINT_LOAD_RADIUS",
@@ -727,7 +728,8 @@ def dlcc(config: ConfigLike = None, controllers: Optional[Sequence[str]] = None,
     """The DLCC search of Fig. 8 in MuJoCo (sampled timing), one per
     controller (default ``controller.which``): the payload raised by
     ``dlcc.step`` from ``dlcc.start_payload`` until a trial fails, then
-    bisected to ``dlcc.refinement``, each trial judged by cooparm's predicate
+    bisected to ``dlcc.refinement`` (cooparm's own walk of the grid,
+    :class:`cooparm.PayloadSearch`), each trial judged by cooparm's predicate
     (``dlcc.error_tolerance``, ``dlcc.torque_criterion``). Returns dicts with
     the keys of :func:`cooparm.dlcc` (``timing`` is ``"sampled"``).
     ``feed_grip_forces`` as for :func:`simulate` (default: on ropes).
@@ -737,18 +739,13 @@ def dlcc(config: ConfigLike = None, controllers: Optional[Sequence[str]] = None,
     which = cfg["controller"]["which"]
     kinds = list(controllers) if controllers is not None else (
         ["osmc", "sdre"] if which == "both" else [which])
-    d = cfg["dlcc"]
-    to_g = lambda kg: int(round(kg * 1000.0))  # noqa: E731
-    start, step, refine, top = (to_g(d["start_payload"]), max(to_g(d["step"]), 1),
-                                max(to_g(d["refinement"]), 1), to_g(d["max_payload"]))
     monitor = TrialMonitor(config)
     results = []
     for kind in kinds:
         _choice("controller", kind, ("osmc", "sdre"))
         trials: List[Dict[str, Any]] = []
 
-        def run(grams: int) -> Dict[str, Any]:
-            mass = grams / 1000.0
+        def run(mass: float) -> Dict[str, Any]:
             ctrl = _controller(kind, config, mass)
             plant = Plant(ctrl, mass, attachment, rope_length, friction, timestep,
                           integrator=integrator)
@@ -767,32 +764,19 @@ def dlcc(config: ConfigLike = None, controllers: Optional[Sequence[str]] = None,
             })
             return o
 
-        last_pass = first_fail = None
-        lo_g = hi_g = None
-        g = start
-        while True:
-            gg = min(g, top)
-            o = run(gg)
-            if o["failure"] is None:
-                last_pass, lo_g = o, gg
-                if gg >= top:
-                    break
-                g = gg + step
-            else:
-                first_fail, hi_g = o, gg
-                break
-        if lo_g is not None and hi_g is not None:
-            while hi_g - lo_g > refine:
-                mid = lo_g + (hi_g - lo_g) // 2
-                o = run(mid)
-                if o["failure"] is None:
-                    last_pass, lo_g = o, mid
-                else:
-                    first_fail, hi_g = o, mid
+        # cooparm's own walk of the payload grid, one trial a round.
+        walk = PayloadSearch(config)
+        first_fail = None
+        while not walk.done:
+            (mass,) = walk.round()
+            o = run(mass)
+            walk.report([o["failure"] is None])
+            if o["failure"] is not None:
+                first_fail = o
         results.append({
             "controller": kind, "timing": "sampled", "plant": "mujoco",
             "attachment": attachment,
-            "dlcc": lo_g / 1000.0 if lo_g is not None else None,
+            "dlcc": walk.last_pass,
             "reached_max": first_fail is None,
             "failure": first_fail["failure"] if first_fail else None,
             "trials": trials,
