@@ -10,7 +10,9 @@
 //!
 //! - [`Osmc`]: the optimal sliding mode controller, eqs (3), (14)-(17) with the
 //!   correction gain of eqs (18)-(24), (31) ([`correction_gain`]);
-//! - [`Sdre`]: the SDRE baseline `u = u_ff - R^-1 B^T K x_tilde + u_add`.
+//! - [`Sdre`]: the SDRE baseline `u = u_ff - R^-1 B^T K x_tilde + u_add`;
+//! - [`AnyLayout`]: either law with its sizes chosen by the robot's layout
+//!   (fixed on the Scout, dynamic otherwise), stepped at dynamic sizes.
 //!
 //! Both take their Riccati gain from a selectable [`GainSource`] (exact SDRE
 //! every step, the power series approximation of eqs 32-38, or a frozen gain),
@@ -23,6 +25,7 @@
 //! paper's Table IV and are validated with errors naming the setting.
 #![allow(non_snake_case)]
 
+pub mod any_layout;
 mod control_step;
 pub mod controller;
 pub mod correction_gain;
@@ -37,6 +40,7 @@ pub mod sdre_law;
 pub mod settings;
 mod spd_inverse;
 
+pub use any_layout::{AnyLayout, Law, Sizes};
 pub use controller::{
     Controller, DynReference, DynState, DynStepOutput, Joints, Output, Reference, ReferenceOf,
     State, StateOf, StepOutput, ARMS, DOF, STATES,
