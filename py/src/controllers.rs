@@ -280,15 +280,15 @@ pub(crate) struct StepResult {
 impl StepResult {
     /// What the trial predicate sees of this step, its command held for
     /// `dt` (s), with the arms' errors `error_norm` (m).
-    pub(crate) fn trial_sample(&self, dt: f64, error_norm: [f64; ARMS]) -> TrialSample {
+    pub(crate) fn trial_sample<'a>(&'a self, dt: f64, error_norm: &'a [f64]) -> TrialSample<'a> {
         TrialSample {
             t: self.t,
             dt,
             error_norm,
-            clipped: self.out.clipped,
-            torque_unclipped: self.out.torque_unclipped,
-            torque_min: self.torque_min,
-            torque_max: self.torque_max,
+            clipped: u64::from(self.out.clipped),
+            torque_unclipped: self.out.torque_unclipped.as_slice(),
+            torque_min: self.torque_min.as_slice(),
+            torque_max: self.torque_max.as_slice(),
         }
     }
 }

@@ -7,7 +7,7 @@ use std::collections::BTreeMap;
 use ::dlcc::{ArmRecord, McapRecorder, StepRecord};
 use nalgebra::Vector3;
 use numpy::{IntoPyArray, PyReadonlyArrayDyn, PyUntypedArrayMethods};
-use osmc::{Joints, ARMS, DOF};
+use osmc::{ARMS, DOF};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -113,27 +113,31 @@ pub(crate) fn write_recording(
     rec.attach_config(config_toml).map_err(dlcc_err)?;
     rec.attach_urdf(urdf).map_err(dlcc_err)?;
     rec.metadata("run", metadata).map_err(dlcc_err)?;
-    let row = |a: &numpy::ndarray::ArrayViewD<'_, f64>, i: usize| Joints::from_fn(|k, _| a[[i, k]]);
+    let row = |a: &numpy::ndarray::ArrayViewD<'_, f64>, i: usize| {
+        nalgebra::DVector::from_fn(DOF, |k, _| a[[i, k]])
+    };
     for i in 0..n {
-        let mut clipped = 0u8;
+        let mut clipped = 0u64;
         for k in 0..DOF {
             if j[9][[i, k]] != 0.0 {
                 clipped |= 1 << k;
             }
         }
-        let arms: [ArmRecord; ARMS] = std::array::from_fn(|e| {
-            let v = |a: &numpy::ndarray::ArrayViewD<'_, f64>| {
-                Vector3::new(a[[i, e, 0]], a[[i, e, 1]], a[[i, e, 2]])
-            };
-            ArmRecord {
-                position: v(&a3[0]),
-                desired: v(&a3[1]),
-                error: v(&a3[2]),
-                load_force: v(&a3[3]),
-                error_norm: a1[0][[i, e]],
-                load_share: a1[1][[i, e]],
-            }
-        });
+        let arms: Vec<ArmRecord> = (0..ARMS)
+            .map(|e| {
+                let v = |a: &numpy::ndarray::ArrayViewD<'_, f64>| {
+                    Vector3::new(a[[i, e, 0]], a[[i, e, 1]], a[[i, e, 2]])
+                };
+                ArmRecord {
+                    position: v(&a3[0]),
+                    desired: v(&a3[1]),
+                    error: v(&a3[2]),
+                    load_force: v(&a3[3]),
+                    error_norm: a1[0][[i, e]],
+                    load_share: a1[1][[i, e]],
+                }
+            })
+            .collect();
         let r = StepRecord {
             t: t[i],
             q: row(&j[0], i),

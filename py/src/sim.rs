@@ -7,7 +7,6 @@ use ::dlcc::simulate::{Outcome, TimingKind};
 use ::dlcc::{Config, StepRecord};
 use numpy::ndarray::{Array1, Array2, Array3};
 use numpy::IntoPyArray;
-use osmc::{Joints, ARMS, DOF};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -89,10 +88,15 @@ fn named<T: Named>(name: &str) -> PyResult<T> {
 }
 
 /// Per-step records as arrays (`t` (N,), joints (N, 6), arms (N, 2, ...)).
-fn records<'py>(py: Python<'py>, r: &[StepRecord], d: &Bound<'py, PyDict>) -> PyResult<()> {
+fn records<'py>(
+    py: Python<'py>,
+    r: &[StepRecord],
+    (dof, arms): (usize, usize),
+    d: &Bound<'py, PyDict>,
+) -> PyResult<()> {
     let n = r.len();
-    let joints = |f: &dyn Fn(&StepRecord) -> &Joints| {
-        Array2::from_shape_fn((n, DOF), |(i, j)| f(&r[i])[j]).into_pyarray(py)
+    let joints = |f: &dyn Fn(&StepRecord) -> &nalgebra::DVector<f64>| {
+        Array2::from_shape_fn((n, dof), |(i, j)| f(&r[i])[j]).into_pyarray(py)
     };
     d.set_item(
         "t",
@@ -109,10 +113,10 @@ fn records<'py>(py: Python<'py>, r: &[StepRecord], d: &Bound<'py, PyDict>) -> Py
     d.set_item("s", joints(&|s| &s.s))?;
     d.set_item(
         "clipped",
-        Array2::from_shape_fn((n, DOF), |(i, j)| r[i].clipped & (1 << j) != 0).into_pyarray(py),
+        Array2::from_shape_fn((n, dof), |(i, j)| r[i].clipped & (1u64 << j) != 0).into_pyarray(py),
     )?;
     let v3 = |f: &dyn Fn(&::dlcc::ArmRecord) -> nalgebra::Vector3<f64>| {
-        Array3::from_shape_fn((n, ARMS, 3), |(i, a, k)| f(&r[i].arms[a])[k]).into_pyarray(py)
+        Array3::from_shape_fn((n, arms, 3), |(i, a, k)| f(&r[i].arms[a])[k]).into_pyarray(py)
     };
     d.set_item("ee_position", v3(&|a| a.position))?;
     d.set_item("ee_desired", v3(&|a| a.desired))?;
@@ -120,10 +124,14 @@ fn records<'py>(py: Python<'py>, r: &[StepRecord], d: &Bound<'py, PyDict>) -> Py
     d.set_item("load_force", v3(&|a| a.load_force))?;
     d.set_item(
         "internal_force",
-        Array1::from_iter(r.iter().map(|s| ::dlcc::internal_force(&s.arms))).into_pyarray(py),
+        Array1::from_iter(
+            r.iter()
+                .map(|s| ::dlcc::internal_force_of(&s.arms).unwrap_or(f64::NAN)),
+        )
+        .into_pyarray(py),
     )?;
     let sc = |f: &dyn Fn(&::dlcc::ArmRecord) -> f64| {
-        Array2::from_shape_fn((n, ARMS), |(i, a)| f(&r[i].arms[a])).into_pyarray(py)
+        Array2::from_shape_fn((n, arms), |(i, a)| f(&r[i].arms[a])).into_pyarray(py)
     };
     d.set_item("ee_error_norm", sc(&|a| a.error_norm))?;
     d.set_item("load_share", sc(&|a| a.load_share))?;
@@ -148,7 +156,7 @@ pub(crate) fn failure<'py>(
 }
 
 fn outcome<'py>(py: Python<'py>, o: &Outcome, d: &Bound<'py, PyDict>) -> PyResult<()> {
-    records(py, &o.records, d)?;
+    records(py, &o.records, (o.peak_torque.len(), o.max_error.len()), d)?;
     d.set_item("failure", failure(py, &o.failure)?)?;
     d.set_item("max_error", o.max_error.to_vec())?;
     d.set_item("max_error_time", o.max_error_time)?;

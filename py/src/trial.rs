@@ -29,10 +29,34 @@ impl TrialMonitor {
         &self,
         py: Python<'py>,
         verdict: Option<Verdict>,
-        sample: &TrialSample,
+        sample: &TrialSample<'_>,
     ) -> PyResult<Option<Bound<'py, PyDict>>> {
         let f = verdict.map(|v| self.monitor.failure(&v, sample, &self.scenario.robot));
         failure(py, &f)
+    }
+}
+
+/// One row of a judged trace.
+struct TraceRow {
+    t: f64,
+    error_norm: [f64; ARMS],
+    clipped: u64,
+    torque_unclipped: Joints,
+    torque_min: Joints,
+    torque_max: Joints,
+}
+
+impl TraceRow {
+    fn sample(&self, dt: f64) -> TrialSample<'_> {
+        TrialSample {
+            t: self.t,
+            dt,
+            error_norm: &self.error_norm,
+            clipped: self.clipped,
+            torque_unclipped: self.torque_unclipped.as_slice(),
+            torque_min: self.torque_min.as_slice(),
+            torque_max: self.torque_max.as_slice(),
+        }
     }
 }
 
@@ -79,7 +103,7 @@ impl TrialMonitor {
         step: PyRef<'py, StepResult>,
     ) -> PyResult<Option<Bound<'py, PyDict>>> {
         let error_norm: [f64; ARMS] = fixed("ee_error_norm", &ee_error_norm)?;
-        let sample = step.trial_sample(self.period, error_norm);
+        let sample = step.trial_sample(self.period, &error_norm);
         let v = self.monitor.observe(&sample);
         self.verdict(py, v, &sample)
     }
@@ -120,21 +144,21 @@ impl TrialMonitor {
         let found = py.detach(|| {
             (0..n).find_map(|i| {
                 let row = |m: &nalgebra::DMatrix<f64>| Joints::from_fn(|j, _| m[(i, j)]);
-                let sample = TrialSample {
+                let r = TraceRow {
                     t: t[i],
-                    dt: period,
                     error_norm: std::array::from_fn(|a| e[(i, a)]),
-                    clipped: (0..DOF).fold(0u8, |m, j| m | (u8::from(c[(i, j)] != 0.0) << j)),
+                    clipped: (0..DOF).fold(0u64, |m, j| m | (u64::from(c[(i, j)] != 0.0) << j)),
                     torque_unclipped: row(&tu),
                     torque_min: row(&lo),
                     torque_max: row(&hi),
                 };
-                monitor.observe(&sample).map(|v| (i, v, sample))
+                monitor.observe(&r.sample(period)).map(|v| (i, v, r))
             })
         });
-        let Some((i, v, sample)) = found else {
+        let Some((i, v, row)) = found else {
             return Ok(None);
         };
+        let sample = row.sample(period);
         let d = self.verdict(py, Some(v), &sample)?;
         if let Some(d) = &d {
             d.set_item("index", i)?;

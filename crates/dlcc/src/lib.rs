@@ -15,6 +15,7 @@
 //! | [`rope`] | a payload hanging on two ropes from the grippers: its own states, tension-only rope forces |
 //! | [`record`] | per-step and per-trial records: states, references, torques and clipping, sliding variables, `E(t)` of eq (59), load shares |
 //! | [`mcap_out`] | the MCAP recording (JSON channels for Foxglove, `foxglove.JointStates` for its 3D panel), written atomically |
+//! | [`reference_source`] | what the closed loop asks of a desired motion, any layout |
 //! | [`stepper`] | a scenario's controller with its reference, stepped by an outside plant (Python, MuJoCo) |
 //! | [`trial`] | the trial predicate of the DLCC search (E(t) tolerance, torque criterion), shared by every plant |
 //! | [`output_file`] | an output file written under a temporary name and renamed when complete; which targets are refused (links, devices, FIFOs, inputs), stale temporaries removed |
@@ -32,6 +33,7 @@ pub mod config;
 pub mod error;
 mod fixed_len;
 pub mod limits;
+mod lu_in_place;
 pub mod mcap_out;
 pub mod names;
 pub mod output_file;
@@ -39,6 +41,7 @@ pub mod path;
 pub mod perturbed_plant;
 pub mod physical_limit;
 pub mod record;
+pub mod reference_source;
 pub mod rope;
 pub mod scenario;
 pub mod search;
@@ -53,4 +56,5 @@ pub use path::{
     JointReference, Path, PathSurvey, ReferenceSettings, ReferenceTable, TaskPoint, TimeSplit,
     ZPath,
 };
-pub use record::{internal_force, ArmRecord, StepRecord, TrialRecord};
+pub use record::{internal_force, internal_force_of, ArmRecord, StepRecord, TrialRecord};
+pub use reference_source::ReferenceSource;

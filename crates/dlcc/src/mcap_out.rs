@@ -35,13 +35,13 @@ use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
-use nalgebra::Vector3;
-use osmc::{Joints, ARMS};
+use nalgebra::{DVector, Vector3};
+use osmc::ARMS;
 use serde_json::{json, Value};
 
 use crate::error::{DlccError, Result};
 use crate::output_file::{Input, OutputFile};
-use crate::record::{internal_force, StepRecord, TrialRecord};
+use crate::record::{internal_force_of, StepRecord, TrialRecord};
 
 /// The schema name Foxglove recognises for joint states.
 pub const JOINT_STATES_SCHEMA: &str = "foxglove.JointStates";
@@ -88,7 +88,7 @@ fn num(x: f64) -> Value {
     serde_json::Number::from_f64(x).map_or(Value::Null, Value::Number)
 }
 
-fn arr(v: &Joints) -> Value {
+fn arr(v: &DVector<f64>) -> Value {
     Value::Array(v.iter().map(|x| num(*x)).collect())
 }
 
@@ -284,16 +284,19 @@ impl McapRecorder {
                 "qd": arr(&r.qd),
                 "q_des": arr(&r.q_des),
                 "qd_des": arr(&r.qd_des),
-                "q_error": arr(&(r.q - r.q_des)),
+                "q_error": arr(&(&r.q - &r.q_des)),
             }),
         )?;
         let mut ee = serde_json::Map::new();
         let mut shares = serde_json::Map::new();
         ee.insert("timestamp".into(), ts.clone());
         shares.insert("timestamp".into(), ts.clone());
-        for (a, name) in r.arms.iter().zip(ARM_NAMES) {
+        for (i, a) in r.arms.iter().enumerate() {
+            let name = ARM_NAMES
+                .get(i)
+                .map_or_else(|| format!("arm{i}"), |n| n.to_string());
             ee.insert(
-                name.into(),
+                name.clone(),
                 json!({
                     "position": v3(&a.position),
                     "desired": v3(&a.desired),
@@ -302,11 +305,14 @@ impl McapRecorder {
                 }),
             );
             shares.insert(
-                name.into(),
+                name,
                 json!({ "percent": num(a.load_share), "force": v3(&a.load_force) }),
             );
         }
-        shares.insert("internal_force".into(), num(internal_force(&r.arms)));
+        shares.insert(
+            "internal_force".into(),
+            internal_force_of(&r.arms).map_or(Value::Null, num),
+        );
         ee.insert("max_error_norm".into(), num(r.max_error()));
         self.publish(
             &format!("{prefix}/end_effector"),
@@ -315,7 +321,7 @@ impl McapRecorder {
             &Value::Object(ee),
         )?;
         let clipped: Vec<Value> = (0..r.q.len())
-            .map(|j| json!(u8::from(r.clipped & (1 << j) != 0)))
+            .map(|j| json!(u8::from(j < 64 && r.clipped & (1u64 << j) != 0)))
             .collect();
         self.publish(
             &format!("{prefix}/torque"),
@@ -632,21 +638,21 @@ pub fn schema(name: &str) -> Value {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::record::ArmRecord;
     use crate::record::BindingLimit;
+    use crate::record::{internal_force, ArmRecord};
     use std::collections::HashMap;
 
     fn step(t: f64) -> StepRecord {
         let mut r = StepRecord {
             t,
-            q: Joints::from_fn(|j, _| 0.1 * j as f64 + t),
-            qd: Joints::repeat(0.5),
-            torque: Joints::repeat(0.2),
-            torque_unclipped: Joints::repeat(0.3),
+            q: DVector::from_fn(6, |j, _| 0.1 * j as f64 + t),
+            qd: DVector::repeat(6, 0.5),
+            torque: DVector::repeat(6, 0.2),
+            torque_unclipped: DVector::repeat(6, 0.3),
             clipped: 0b100001,
-            torque_min: Joints::repeat(-0.9),
-            torque_max: Joints::repeat(0.9),
-            s: Joints::repeat(0.01),
+            torque_min: DVector::repeat(6, -0.9),
+            torque_max: DVector::repeat(6, 0.9),
+            s: DVector::repeat(6, 0.01),
             ..Default::default()
         };
         r.arms[0] = ArmRecord {

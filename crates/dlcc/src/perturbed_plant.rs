@@ -19,11 +19,11 @@
 //! model of [`crate::rope`]): it has its own states, integrated with the
 //! arms', and the arms feel only the rope forces at the grippers.
 
-use nalgebra::{DMatrix, Matrix3, Vector3};
-use osmc::{Joints, Reference, State, ARMS, DOF};
+use nalgebra::allocator::Allocator;
+use nalgebra::{DMatrix, DefaultAllocator, Dim, OVector, Vector3};
+use osmc::{ReferenceOf, StateOf, ARMS};
 use scout_dyn::{
-    centre_on_grip_line, equal_shares, Balance, Data, LoadDistribution, LoadSplit, Payload, Robot,
-    Share,
+    equal_shares, grip_centre, Balance, Data, LoadDistribution, LoadSplit, Payload, Robot, Share,
 };
 
 use crate::error::{DlccError, Result};
@@ -60,6 +60,45 @@ impl Deviations {
     };
 }
 
+/// The arms' state as slices.
+struct Motion<'a> {
+    q: &'a [f64],
+    qd: &'a [f64],
+}
+
+impl<'a> Motion<'a> {
+    fn of<J: Dim>(state: &'a StateOf<J>) -> Self
+    where
+        DefaultAllocator: Allocator<J>,
+    {
+        Motion {
+            q: state.q.as_slice(),
+            qd: state.qd.as_slice(),
+        }
+    }
+}
+
+/// What the plant takes from the reference: the payload's desired motion
+/// and the desired joint accelerations.
+struct Desired<'a> {
+    qdd: &'a [f64],
+    object_acceleration: Vector3<f64>,
+    object_position: Vector3<f64>,
+}
+
+impl<'a> Desired<'a> {
+    fn of<J: Dim>(reference: &'a ReferenceOf<J>) -> Self
+    where
+        DefaultAllocator: Allocator<J>,
+    {
+        Desired {
+            qdd: reference.qdd.as_slice(),
+            object_acceleration: reference.object_acceleration,
+            object_position: reference.object_position,
+        }
+    }
+}
+
 /// The simulator's plant: the nominal robot perturbed by [`Deviations`], carrying
 /// the payload, with its workspace.
 #[derive(Debug, Clone)]
@@ -70,9 +109,12 @@ pub struct PerturbedPlant {
     load: LoadDistribution,
     split: LoadSplit,
     ropes: Option<Ropes>,
-    shares: [Share; ARMS],
-    u_scratch: [f64; DOF],
-    jac: [nalgebra::SMatrix<f64, 6, DOF>; ARMS],
+    shares: Vec<Share>,
+    u_scratch: Vec<f64>,
+    jac: Vec<DMatrix<f64>>,
+    grip: Vec<Vector3<f64>>,
+    total: Vec<f64>,
+    zero_speed: Vec<f64>,
 }
 
 fn check(name: &str, v: f64) -> Result<()> {
@@ -89,13 +131,14 @@ fn check(name: &str, v: f64) -> Result<()> {
 
 impl PerturbedPlant {
     /// The plant for the nominal `robot`, its `deviations`, a payload of
-    /// nominal mass `payload_mass` (kg), load-distribution weights and the
-    /// split of the payload's wrench between the grippers.
+    /// nominal mass `payload_mass` (kg), load-distribution weights (one
+    /// per end effector, sized by its joints) and the split of the payload's
+    /// wrench between the grippers.
     pub fn new(
         robot: &Robot,
         deviations: &Deviations,
         payload_mass: f64,
-        load_weights: &[Matrix3<f64>; ARMS],
+        load_weights: &[DMatrix<f64>],
         split: LoadSplit,
     ) -> Result<PerturbedPlant> {
         check("uncertainty.mass", deviations.mass)?;
@@ -114,12 +157,9 @@ impl PerturbedPlant {
             f.sign_smoothing = PLANT_SIGN_SMOOTHING;
         }
         let payload = Payload::point(payload_mass * (1.0 + deviations.payload))?;
-        let weights = load_weights
-            .iter()
-            .map(|w| DMatrix::from_fn(3, 3, |i, j| w[(i, j)]))
-            .collect();
-        let load = LoadDistribution::new(&robot, weights)?;
+        let load = LoadDistribution::new(&robot, load_weights.to_vec())?;
         let data = robot.data();
+        let (n, arms) = (robot.dof(), robot.chains.len());
         Ok(PerturbedPlant {
             robot,
             data,
@@ -127,20 +167,35 @@ impl PerturbedPlant {
             load,
             split,
             ropes: None,
-            shares: [Share {
-                force: Vector3::zeros(),
-                percent: 0.0,
-            }; ARMS],
-            u_scratch: [0.0; DOF],
-            jac: [nalgebra::SMatrix::zeros(); ARMS],
+            shares: vec![
+                Share {
+                    force: Vector3::zeros(),
+                    percent: 0.0,
+                };
+                arms
+            ],
+            u_scratch: vec![0.0; n],
+            jac: vec![DMatrix::zeros(6, n); arms],
+            grip: vec![Vector3::zeros(); arms],
+            total: vec![0.0; n],
+            zero_speed: vec![0.0; n],
         })
     }
 
     /// The same plant with the payload hanging on `ropes` instead of held
-    /// (the split is then unused).
-    pub fn with_ropes(mut self, ropes: Ropes) -> PerturbedPlant {
+    /// (the split is then unused); the ropes hang from two grippers, so a
+    /// robot of another number of end effectors is refused.
+    pub fn with_ropes(mut self, ropes: Ropes) -> Result<PerturbedPlant> {
+        let arms = self.robot.chains.len();
+        if arms != ARMS {
+            return Err(crate::error::invalid(
+                "payload.attachment",
+                format!("\"rigid\" or \"halved\" for a robot of {arms} end effectors (ropes hang from two grippers)"),
+                "ropes",
+            ));
+        }
         self.ropes = Some(ropes);
-        self
+        Ok(self)
     }
 
     /// The ropes the payload hangs on, if it does.
@@ -155,7 +210,7 @@ impl PerturbedPlant {
 
     /// The forces the payload exerts on the grippers at the last
     /// [`PerturbedPlant::acceleration`].
-    pub fn shares(&self) -> &[Share; ARMS] {
+    pub fn shares(&self) -> &[Share] {
         &self.shares
     }
 
@@ -166,11 +221,12 @@ impl PerturbedPlant {
 
     /// The payload's state at rest below the grippers at posture `q` (on the
     /// ropes; the zero state when it is held: it has no states then).
-    pub fn payload_at_rest(&mut self, q: &Joints) -> Result<PayloadState> {
+    pub fn payload_at_rest(&mut self, q: &[f64]) -> Result<PayloadState> {
         let Some(ropes) = self.ropes else {
             return Ok(PayloadState::default());
         };
-        let grip = self.end_effectors(q)?;
+        let p = self.end_effectors(q)?;
+        let grip = [p[0], p[1]];
         Ok(PayloadState {
             p: ropes.hanging(&grip, &self.robot.gravity)?,
             v: nalgebra::Vector3::zeros(),
@@ -178,16 +234,19 @@ impl PerturbedPlant {
     }
 
     /// Positions and velocities of the grippers at `state` (the model updated
-    /// there, the Jacobians in `self.jac`).
-    fn grippers(&mut self, state: &State) -> Result<[[Vector3<f64>; ARMS]; 2]> {
-        self.robot
-            .update(&mut self.data, state.q.as_slice(), state.qd.as_slice())?;
+    /// there, the Jacobians in `self.jac`); the two grippers of a payload on
+    /// ropes.
+    fn grippers(&mut self, state: &Motion<'_>) -> Result<[[Vector3<f64>; ARMS]; 2]> {
+        self.robot.update(&mut self.data, state.q, state.qd)?;
         let mut p = [Vector3::zeros(); ARMS];
         let mut v = [Vector3::zeros(); ARMS];
         for e in 0..ARMS {
             p[e] = self.robot.ee_pose(&self.data, e)?.translation;
             self.robot.jacobian_into(&self.data, e, &mut self.jac[e])?;
-            v[e] = self.jac[e].fixed_rows::<3>(0) * state.qd;
+            let jac = &self.jac[e];
+            for (k, qd) in state.qd.iter().enumerate() {
+                v[e] += Vector3::new(jac[(0, k)], jac[(1, k)], jac[(2, k)]) * *qd;
+            }
         }
         Ok([p, v])
     }
@@ -195,15 +254,18 @@ impl PerturbedPlant {
     /// The forces the payload on its ropes exerts on the grippers at the arms'
     /// `state` and the payload's (what wrist force sensors measure); `None`
     /// when the payload is held.
-    pub fn grip_forces(
+    pub fn grip_forces<J: Dim>(
         &mut self,
-        state: &State,
+        state: &StateOf<J>,
         payload: &PayloadState,
-    ) -> Result<Option<[Vector3<f64>; ARMS]>> {
+    ) -> Result<Option<[Vector3<f64>; ARMS]>>
+    where
+        DefaultAllocator: Allocator<J>,
+    {
         let Some(ropes) = self.ropes else {
             return Ok(None);
         };
-        let [p, v] = self.grippers(state)?;
+        let [p, v] = self.grippers(&Motion::of(state))?;
         Ok(Some(
             ropes.forces(&p, &v, payload).on_grippers(self.payload.mass),
         ))
@@ -213,18 +275,40 @@ impl PerturbedPlant {
     /// acceleration: with ropes, the rope forces at the arms' `state` and the
     /// `payload`'s; held, as [`PerturbedPlant::acceleration`] (the payload's
     /// acceleration is then zero: it has no states).
-    pub fn rates(
+    pub fn rates<J: Dim>(
         &mut self,
-        state: &State,
+        state: &StateOf<J>,
         payload: &PayloadState,
-        tau: &Joints,
-        reference: &Reference,
-        qdd: &mut Joints,
+        tau: &OVector<f64, J>,
+        reference: &ReferenceOf<J>,
+        qdd: &mut OVector<f64, J>,
+        payload_acceleration: &mut Vector3<f64>,
+    ) -> Result<()>
+    where
+        DefaultAllocator: Allocator<J>,
+    {
+        self.rates_of(
+            &Motion::of(state),
+            payload,
+            tau.as_slice(),
+            &Desired::of(reference),
+            qdd.as_mut_slice(),
+            payload_acceleration,
+        )
+    }
+
+    fn rates_of(
+        &mut self,
+        state: &Motion<'_>,
+        payload: &PayloadState,
+        tau: &[f64],
+        reference: &Desired<'_>,
+        qdd: &mut [f64],
         payload_acceleration: &mut Vector3<f64>,
     ) -> Result<()> {
         let Some(ropes) = self.ropes else {
             *payload_acceleration = Vector3::zeros();
-            return self.acceleration(state, tau, reference, qdd);
+            return self.acceleration_of(state, tau, reference, qdd);
         };
         let [p, v] = self.grippers(state)?;
         let rope = ropes.forces(&p, &v, payload);
@@ -249,12 +333,30 @@ impl PerturbedPlant {
     /// forces included (`reference` gives the object's desired motion and the
     /// desired joint accelerations the split uses). A payload on ropes has
     /// states of its own: [`PerturbedPlant::rates`].
-    pub fn acceleration(
+    pub fn acceleration<J: Dim>(
         &mut self,
-        state: &State,
-        tau: &Joints,
-        reference: &Reference,
-        qdd: &mut Joints,
+        state: &StateOf<J>,
+        tau: &OVector<f64, J>,
+        reference: &ReferenceOf<J>,
+        qdd: &mut OVector<f64, J>,
+    ) -> Result<()>
+    where
+        DefaultAllocator: Allocator<J>,
+    {
+        self.acceleration_of(
+            &Motion::of(state),
+            tau.as_slice(),
+            &Desired::of(reference),
+            qdd.as_mut_slice(),
+        )
+    }
+
+    fn acceleration_of(
+        &mut self,
+        state: &Motion<'_>,
+        tau: &[f64],
+        reference: &Desired<'_>,
+        qdd: &mut [f64],
     ) -> Result<()> {
         if self.ropes.is_some() {
             return Err(crate::error::invalid(
@@ -263,8 +365,7 @@ impl PerturbedPlant {
                 "ropes",
             ));
         }
-        self.robot
-            .update(&mut self.data, state.q.as_slice(), state.qd.as_slice())?;
+        self.robot.update(&mut self.data, state.q, state.qd)?;
         let wrench = self.payload.wrench_on_arms(
             &self.robot.gravity,
             &reference.object_acceleration,
@@ -272,16 +373,17 @@ impl PerturbedPlant {
             &Vector3::zeros(),
         );
         match self.split {
-            // A point mass held at two points, on the line through them:
-            // force and moment balanced.
+            // A point mass held at the grippers (two: on the line through
+            // them): force and moment balanced.
             LoadSplit::Optimal => {
-                let p0 = self.robot.ee_pose(&self.data, 0)?.translation;
-                let p1 = self.robot.ee_pose(&self.data, 1)?.translation;
-                let centre = centre_on_grip_line(&p0, &p1, &reference.object_position);
+                for (e, g) in self.grip.iter_mut().enumerate() {
+                    *g = self.robot.ee_pose(&self.data, e)?.translation;
+                }
+                let centre = grip_centre(&self.grip, &reference.object_position);
                 self.load.distribute(
                     &self.robot,
                     &mut self.data,
-                    reference.qdd.as_slice(),
+                    reference.qdd,
                     &wrench,
                     &centre,
                     Balance::ForceAndMoment,
@@ -291,17 +393,25 @@ impl PerturbedPlant {
             }
             LoadSplit::Equal => equal_shares(&wrench, &mut self.shares),
         }
-        for e in 0..ARMS {
-            self.robot.jacobian_into(&self.data, e, &mut self.jac[e])?;
+        for (e, jac) in self.jac.iter_mut().enumerate() {
+            self.robot.jacobian_into(&self.data, e, jac)?;
         }
         self.apply_shares(tau, qdd)
     }
 
     /// Forward dynamics under `tau` and the forces of `self.shares` at the
     /// grippers (the model and `self.jac` at the current state).
-    fn apply_shares(&mut self, tau: &Joints, qdd: &mut Joints) -> Result<()> {
-        let mut total = *tau;
-        for e in 0..ARMS {
+    fn apply_shares(&mut self, tau: &[f64], qdd: &mut [f64]) -> Result<()> {
+        if tau.len() != self.total.len() {
+            return Err(crate::error::invalid(
+                "torque",
+                format!("{} joint torques", self.total.len()),
+                tau.len(),
+            ));
+        }
+        let total = &mut self.total;
+        total.copy_from_slice(tau);
+        for e in 0..self.shares.len() {
             let chain = &self.robot.chains[e];
             let f = self.shares[e].force;
             let jac = &self.jac[e];
@@ -311,19 +421,15 @@ impl PerturbedPlant {
                 total[k] += jac[(0, k)] * f.x + jac[(1, k)] * f.y + jac[(2, k)] * f.z;
             }
         }
-        self.robot
-            .forward_dynamics(&mut self.data, total.as_slice(), qdd.as_mut_slice())?;
+        self.robot.forward_dynamics(&mut self.data, total, qdd)?;
         Ok(())
     }
 
     /// World positions of the end effectors at `q`.
-    pub fn end_effectors(&mut self, q: &Joints) -> Result<[Vector3<f64>; ARMS]> {
-        self.robot
-            .update(&mut self.data, q.as_slice(), &[0.0; DOF])?;
-        let mut p = [Vector3::zeros(); ARMS];
-        for (e, pe) in p.iter_mut().enumerate() {
-            *pe = self.robot.ee_pose(&self.data, e)?.translation;
-        }
-        Ok(p)
+    pub fn end_effectors(&mut self, q: &[f64]) -> Result<Vec<Vector3<f64>>> {
+        self.robot.update(&mut self.data, q, &self.zero_speed)?;
+        (0..self.robot.chains.len())
+            .map(|e| Ok(self.robot.ee_pose(&self.data, e)?.translation))
+            .collect()
     }
 }

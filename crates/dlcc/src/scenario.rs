@@ -3,9 +3,10 @@
 //! simulation or the full DLCC comparison.
 
 use nalgebra::{Matrix3, SMatrix};
+use osmc::settings::LoadWeights;
 use osmc::{
-    Controller, Design, GainSource, Horizon, Joints, Osmc, PsaForm, Sdre, Settings, Switching,
-    UncertaintyBounds,
+    AnyLayout, Controller, Design, DynSettings, GainSource, Horizon, Joints, Law, Osmc, PsaForm,
+    Sdre, Settings, Switching, UncertaintyBounds,
 };
 use rayon::prelude::*;
 use scout_dyn::{LoadDistribution, LoadSplit, Robot};
@@ -21,7 +22,9 @@ use crate::physical_limit::{physical_limit, LimitModel, PhysicalLimit};
 use crate::record::TrialRecord;
 use crate::rope::Ropes;
 use crate::search::{search, SearchGrid, SearchResult};
-use crate::simulate::{simulate, Outcome, SimSettings, StopRule, Timing, TimingKind, TorqueRule};
+use crate::simulate::{
+    simulate, LoopController, Outcome, SimSettings, StopRule, Timing, TimingKind, TorqueRule,
+};
 
 crate::named_enum! {
     /// The two controllers: `--controller` of the CLI, `controller=` of the
@@ -166,6 +169,23 @@ impl Scenario {
         })
     }
 
+    /// The closed loop's controller `kind` assuming a payload of `mass` kg:
+    /// the Scout's fixed-size controller or the dynamic-size one, as the
+    /// robot's layout chooses ([`osmc::AnyLayout`]).
+    pub fn loop_controller(&self, kind: ControllerKind, mass: f64) -> Result<Box<LoopController>> {
+        let settings = DynSettings {
+            payload_mass: mass,
+            ..DynSettings::from(&self.settings)
+        };
+        let law = match kind {
+            ControllerKind::Osmc => Law::Osmc,
+            ControllerKind::Sdre => Law::Sdre,
+        };
+        let c = AnyLayout::new(law, self.robot.clone(), &settings)
+            .map_err(|e| crate::error::invalid("controller", "valid controller settings", e))?;
+        Ok(Box::new(c))
+    }
+
     /// The plant carrying `mass` kg (as weighed; the plant applies its
     /// payload deviation).
     pub fn plant(&self, mass: f64) -> Result<PerturbedPlant> {
@@ -173,13 +193,13 @@ impl Scenario {
             &self.robot,
             &self.deviations,
             mass,
-            &self.settings.load_weights,
+            &self.settings.load_weights.matrices(),
             self.plant_split(),
         )?;
-        Ok(match self.ropes()? {
+        match self.ropes()? {
             Some(ropes) => plant.with_ropes(ropes),
-            None => plant,
-        })
+            None => Ok(plant),
+        }
     }
 
     /// How the plant splits a held payload between the grippers: a rigid
@@ -295,7 +315,7 @@ impl Scenario {
         record: bool,
         cancel: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
     ) -> Result<Outcome> {
-        let mut c = self.controller(kind, mass)?;
+        let mut c = self.loop_controller(kind, mass)?;
         let mut p = self.plant(mass)?;
         simulate(
             c.as_mut(),
@@ -309,7 +329,7 @@ impl Scenario {
     /// the first failure of the configured rules (`failure` is `None` when it
     /// passes).
     pub fn trial(&self, kind: ControllerKind, timing: Timing, mass: f64) -> Result<Outcome> {
-        let mut c = self.controller(kind, mass)?;
+        let mut c = self.loop_controller(kind, mass)?;
         let mut p = self.plant(mass)?;
         simulate(
             c.as_mut(),
@@ -374,7 +394,7 @@ impl Scenario {
             .collect();
         jobs.par_iter()
             .map(|(kind, timing)| {
-                let make = |m: f64| self.controller(*kind, m);
+                let make = |m: f64| self.loop_controller(*kind, m);
                 let plant = |m: f64| self.plant(m);
                 let settings = self.sim_settings_cancellable(*timing, true, record, cancel.clone());
                 search(&make, &plant, &self.reference, &grid, &settings, on_trial)

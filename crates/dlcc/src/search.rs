@@ -13,14 +13,13 @@
 //! passes at some payload passes at every smaller one; the tests check it
 //! around the answer.
 
-use osmc::Controller;
 use rayon::prelude::*;
 
 use crate::error::Result;
-use crate::path::JointReference;
 use crate::perturbed_plant::PerturbedPlant;
 use crate::record::{BindingLimit, TrialRecord};
-use crate::simulate::{simulate, Failure, Outcome, SimSettings};
+use crate::reference_source::ReferenceSource;
+use crate::simulate::{simulate, Failure, LoopController, Outcome, SimSettings};
 
 /// The payload grid of one search, in grams (integers avoid a drifting
 /// floating-point grid).
@@ -109,9 +108,9 @@ pub struct SearchResult {
 /// payload of `m` kg, `plant(m)` the plant carrying it; `on_trial` is told of
 /// every trial (for a progress bar).
 pub fn search(
-    controller: &(dyn Fn(f64) -> Result<Box<dyn Controller>> + Sync),
+    controller: &(dyn Fn(f64) -> Result<Box<LoopController>> + Sync),
     plant: &(dyn Fn(f64) -> Result<PerturbedPlant> + Sync),
-    reference: &JointReference,
+    reference: &dyn ReferenceSource,
     grid: &SearchGrid,
     settings: &SimSettings,
     on_trial: &(dyn Fn(&TrialRecord) + Sync),
@@ -119,6 +118,8 @@ pub fn search(
     grid.validate()?;
     settings.validate()?;
     let name = controller(0.0)?.name().to_string();
+    let robot = reference.robot();
+    let (arms, joints) = (robot.chains.len(), robot.dof());
     let run = |grams: u64| -> Result<Trial> {
         let m = grams as f64 / 1000.0;
         let mut c = controller(m)?;
@@ -139,7 +140,7 @@ pub fn search(
                     place: String::new(),
                     message: e.to_string(),
                 }),
-                ..empty_outcome()
+                ..Outcome::empty(arms, joints)
             },
         };
         Ok(Trial {
@@ -258,21 +259,4 @@ pub fn search(
         first_fail,
         trials,
     })
-}
-
-fn empty_outcome() -> Outcome {
-    Outcome {
-        failure: None,
-        max_error: [0.0; 2],
-        max_error_time: 0.0,
-        rms_error: [0.0; 2],
-        peak_torque: osmc::Joints::zeros(),
-        peak_command: osmc::Joints::zeros(),
-        saturated_time: 0.0,
-        first_clip: None,
-        mean_load_share: [0.0; 2],
-        simulated_time: 0.0,
-        records: Vec::new(),
-        cancelled: false,
-    }
 }

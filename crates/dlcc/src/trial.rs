@@ -9,30 +9,30 @@
 //! nothing; only [`TrialMonitor::failure`], called once when a trial fails,
 //! writes the sentence.
 
-use osmc::{Joints, ARMS, DOF};
 use scout_dyn::Robot;
 
 use crate::error::Result;
 use crate::record::BindingLimit;
 use crate::simulate::{Failure, StopRule, TorqueRule};
 
-/// What the predicate looks at in one control instant.
+/// What the predicate looks at in one control instant (any layout: one
+/// error per end effector, one torque per joint).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TrialSample {
+pub struct TrialSample<'a> {
     /// Time of the control instant (s).
     pub t: f64,
     /// How long this instant's command is held (s): the control period.
     pub dt: f64,
     /// E(t) of eq (59) of each arm (m).
-    pub error_norm: [f64; ARMS],
+    pub error_norm: &'a [f64],
     /// Bit j set: joint j's command was clipped to eq (52).
-    pub clipped: u8,
+    pub clipped: u64,
     /// Commanded torques before clipping (N m), for the failure's sentence.
-    pub torque_unclipped: Joints,
+    pub torque_unclipped: &'a [f64],
     /// Lower limit of eq (52) at the measured speeds (N m), for the sentence.
-    pub torque_min: Joints,
+    pub torque_min: &'a [f64],
     /// Upper limit of eq (52) at the measured speeds (N m), for the sentence.
-    pub torque_max: Joints,
+    pub torque_max: &'a [f64],
 }
 
 /// Where a trial failed.
@@ -107,11 +107,13 @@ impl TrialMonitor {
     /// the motors could not), else by the error. Otherwise the torque
     /// criterion: `clip` never fails, `envelope` fails at any clipping,
     /// `saturation_time` when the clipped time exceeds its limit.
-    pub fn observe(&mut self, s: &TrialSample) -> Option<Verdict> {
+    pub fn observe(&mut self, s: &TrialSample<'_>) -> Option<Verdict> {
         if s.clipped != 0 {
             self.saturated_time += s.dt;
         }
-        if let Some(e) = (0..ARMS).find(|&e| s.error_norm[e] > self.rule.error_tolerance) {
+        if let Some(e) =
+            (0..s.error_norm.len()).find(|&e| s.error_norm[e] > self.rule.error_tolerance)
+        {
             let torque_bound = self.saturated_time > 0.0 && s.clipped != 0;
             return Some(Verdict {
                 binding: if torque_bound {
@@ -137,7 +139,7 @@ impl TrialMonitor {
 
     /// The failure of `verdict` (found at `sample`) with the names of
     /// `robot` and its sentence for the DLCC table.
-    pub fn failure(&self, verdict: &Verdict, sample: &TrialSample, robot: &Robot) -> Failure {
+    pub fn failure(&self, verdict: &Verdict, sample: &TrialSample<'_>, robot: &Robot) -> Failure {
         let names = robot.joint_names();
         let t = verdict.t;
         match verdict.place {
@@ -148,8 +150,8 @@ impl TrialMonitor {
                     .map(|c| c.end_effector.clone())
                     .unwrap_or_default();
                 let clipped = if verdict.binding == BindingLimit::Torque {
-                    let joints: Vec<&str> = (0..DOF)
-                        .filter(|j| sample.clipped & (1 << j) != 0)
+                    let joints: Vec<&str> = (0..names.len().min(64))
+                        .filter(|j| sample.clipped & (1u64 << j) != 0)
                         .filter_map(|j| names.get(j).copied())
                         .collect();
                     format!(" while {} clipped", joints.join(", "))
@@ -161,7 +163,7 @@ impl TrialMonitor {
                     t,
                     message: format!(
                         "E = {:.2} mm > {:.2} mm at the {arm} end effector at t = {t:.3} s{clipped}",
-                        sample.error_norm[e] * 1e3,
+                        sample.error_norm.get(e).copied().unwrap_or(f64::NAN) * 1e3,
                         self.rule.error_tolerance * 1e3,
                     ),
                     place: arm,
@@ -169,13 +171,13 @@ impl TrialMonitor {
             }
             Place::Joint(j) => {
                 let joint = names.get(j).map(|s| s.to_string()).unwrap_or_default();
-                let j = j.min(DOF - 1);
+                let at = |v: &[f64]| v.get(j).copied().unwrap_or(f64::NAN);
                 Failure {
                     binding: verdict.binding,
                     t,
                     message: format!(
                         "commanded torque {:.3} N m of joint {joint} leaves the motor envelope [{:.3}, {:.3}] N m at t = {t:.3} s",
-                        sample.torque_unclipped[j], sample.torque_min[j], sample.torque_max[j]
+                        at(sample.torque_unclipped), at(sample.torque_min), at(sample.torque_max)
                     ),
                     place: joint,
                 }
@@ -185,7 +187,7 @@ impl TrialMonitor {
 }
 
 /// The lowest clipped joint (0 when none is).
-fn first_clipped(mask: u8) -> usize {
+fn first_clipped(mask: u64) -> usize {
     if mask == 0 {
         0
     } else {
@@ -199,21 +201,25 @@ mod tests {
 
     const TOL: f64 = 0.01;
     const DT: f64 = 1e-3;
+    const ARMS: usize = 2;
+    const UNCLIPPED: [f64; 6] = [2.0, 3.0, 4.0, 5.0, 6.0, 7.0];
+    const LOWER: [f64; 6] = [-1.0; 6];
+    const UPPER: [f64; 6] = [1.0; 6];
 
-    fn sample(k: usize, error: [f64; ARMS], clipped: u8) -> TrialSample {
+    fn sample(k: usize, error: &[f64], clipped: u64) -> TrialSample<'_> {
         TrialSample {
             t: k as f64 * DT,
             dt: DT,
             error_norm: error,
             clipped,
-            torque_unclipped: Joints::from_fn(|j, _| 2.0 + j as f64),
-            torque_min: Joints::repeat(-1.0),
-            torque_max: Joints::repeat(1.0),
+            torque_unclipped: &UNCLIPPED,
+            torque_min: &LOWER,
+            torque_max: &UPPER,
         }
     }
 
     /// The first failing sample of a trace (index, verdict).
-    fn judge(rule: TorqueRule, trace: &[([f64; ARMS], u8)]) -> Option<(usize, Verdict)> {
+    fn judge(rule: TorqueRule, trace: &[([f64; ARMS], u64)]) -> Option<(usize, Verdict)> {
         let mut m = TrialMonitor::new(StopRule {
             error_tolerance: TOL,
             torque: rule,
@@ -222,7 +228,7 @@ mod tests {
         trace
             .iter()
             .enumerate()
-            .find_map(|(k, (e, c))| m.observe(&sample(k, *e, *c)).map(|v| (k, v)))
+            .find_map(|(k, (e, c))| m.observe(&sample(k, e, *c)).map(|v| (k, v)))
     }
 
     #[test]
@@ -291,12 +297,12 @@ mod tests {
             torque: TorqueRule::Envelope,
         })
         .expect("rule");
-        let s = sample(7, [0.0, 0.0], 0b100);
+        let s = sample(7, &[0.0, 0.0], 0b100);
         let v = m.observe(&s).expect("fails");
         let f = m.failure(&v, &s, &robot);
         assert_eq!(f.place, robot.joint_names()[2]);
         assert!(f.message.contains("4.000 N m"), "{}", f.message);
-        let s = sample(8, [0.0, 0.0123], 0b1);
+        let s = sample(8, &[0.0, 0.0123], 0b1);
         let v = m.observe(&s).expect("fails");
         let f = m.failure(&v, &s, &robot);
         assert_eq!(f.place, robot.chains[1].end_effector);

@@ -11,7 +11,7 @@ use dlcc::config::Config;
 use dlcc::mcap_out::{schema, McapRecorder};
 use dlcc::path::JointReference;
 use dlcc::record::{BindingLimit, StepRecord, TrialRecord};
-use osmc::{Joints, State, StepOutput};
+use osmc::{State, StepOutput};
 use serde_json::{json, Value};
 use test_support::mcap::{check, check_each, McapError};
 
@@ -160,7 +160,7 @@ fn dlcc_channels_and_diverged_steps_match_their_schemas() {
     let mut step = StepRecord::default();
     rec.write_step("/osmc/sampled/last_pass", &step)
         .expect("step");
-    step.q = Joints::repeat(f64::NAN);
+    step.q.fill(f64::NAN);
     step.torque[2] = f64::INFINITY;
     rec.write_step("/osmc/sampled/first_fail", &step)
         .expect("step");

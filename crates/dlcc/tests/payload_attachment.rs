@@ -25,8 +25,10 @@ const MODELS: [(Attachment, Distribution); 4] = [
     (Attachment::Halved, Distribution::Halved),
 ];
 
-fn rel(a: &Joints, b: &Joints) -> f64 {
-    (a - b).norm() / b.norm().max(1e-300)
+fn rel(a: &[f64], b: &[f64]) -> f64 {
+    let d: f64 = a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum();
+    let n: f64 = b.iter().map(|y| y * y).sum();
+    d.sqrt() / n.sqrt().max(1e-300)
 }
 
 /// A state off the reference (the controllers then have an error to act on).
@@ -61,7 +63,7 @@ fn plant_and_controllers_are_continuous_at_zero_payload() {
                 .acceleration(&x, &tau, &r, &mut a1)
                 .expect("acceleration");
             assert!(
-                rel(&a1, &a0) < 1e-6,
+                rel(a1.as_slice(), a0.as_slice()) < 1e-6,
                 "{attachment} {distribution} t {t}: {a0} vs {a1}"
             );
             for kind in [ControllerKind::Osmc, ControllerKind::Sdre] {
@@ -75,7 +77,10 @@ fn plant_and_controllers_are_continuous_at_zero_payload() {
                     .expect("controller")
                     .step(t, &x, &r, &mut o1)
                     .expect("step");
-                let d = rel(&o1.torque_unclipped, &o0.torque_unclipped);
+                let d = rel(
+                    o1.torque_unclipped.as_slice(),
+                    o0.torque_unclipped.as_slice(),
+                );
                 assert!(d < 1e-6, "{attachment} {distribution} {kind} t {t}: {d:e}");
             }
         }
@@ -106,7 +111,7 @@ fn closed_loop_is_continuous_at_zero_payload() {
             let d = (a.max_error[e] - b.max_error[e]).abs() / a.max_error[e];
             assert!(d < 1e-6, "{attachment} arm {e}: {d:e}");
         }
-        let d = rel(&b.peak_torque, &a.peak_torque);
+        let d = rel(b.peak_torque.as_slice(), a.peak_torque.as_slice());
         assert!(d < 1e-6, "{attachment}: peak torques {d:e}");
     }
 }

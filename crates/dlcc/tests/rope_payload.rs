@@ -32,7 +32,7 @@ fn at_rest_on_vertical_ropes_the_grippers_carry_the_weight() {
         q: r.q,
         qd: Joints::zeros(),
     };
-    let rest = plant.payload_at_rest(&r.q).expect("rest");
+    let rest = plant.payload_at_rest(r.q.as_slice()).expect("rest");
     let f = plant
         .grip_forces(&x, &rest)
         .expect("forces")
@@ -73,7 +73,7 @@ fn closed_loop_with_ropes_is_continuous_at_zero_payload() {
             let d = (a.max_error[e] - b.max_error[e]).abs() / a.max_error[e];
             assert!(d < 1e-6, "{kind} arm {e}: {d:e}");
         }
-        let d = (b.peak_torque - a.peak_torque).norm() / a.peak_torque.norm();
+        let d = (&b.peak_torque - &a.peak_torque).norm() / a.peak_torque.norm();
         assert!(d < 1e-6, "{kind}: peak torques {d:e}");
     }
 }

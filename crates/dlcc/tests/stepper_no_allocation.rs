@@ -54,15 +54,16 @@ fn trial_monitor_observations_allocate_nothing() {
     use dlcc::trial::{TrialMonitor, TrialSample};
     let scenario = Scenario::new(&Config::default()).unwrap();
     let mut monitor = TrialMonitor::new(scenario.stop_rule()).unwrap();
+    let (errors, unclipped, lower, upper) = ([1e-3, 2e-3], [0.5; 6], [-1.0; 6], [1.0; 6]);
     let samples: Vec<TrialSample> = (0..1000u32)
         .map(|k| TrialSample {
             t: f64::from(k) * 1e-3,
             dt: 1e-3,
-            error_norm: [1e-3, 2e-3],
-            clipped: (k % 3) as u8,
-            torque_unclipped: osmc::Joints::repeat(0.5),
-            torque_min: osmc::Joints::repeat(-1.0),
-            torque_max: osmc::Joints::repeat(1.0),
+            error_norm: &errors,
+            clipped: u64::from(k % 3),
+            torque_unclipped: &unclipped,
+            torque_min: &lower,
+            torque_max: &upper,
         })
         .collect();
     let n = test_support::allocations_in(|| {

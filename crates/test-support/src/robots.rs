@@ -5,7 +5,8 @@
 
 use scout_dyn::Robot;
 
-fn data_dir() -> std::path::PathBuf {
+/// The directory of the committed `example-robot-data` URDFs.
+pub fn data_dir() -> std::path::PathBuf {
     std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../scout-dyn/tests/data/example-robot-data")
 }
