@@ -19,6 +19,15 @@
 //! * **Overscaling correction** `ell(A, m)`: when `|c_{2m+1}| || |A|^{2m+1} ||_1 / ||A||_1`
 //!   exceeds the unit roundoff (the leading term of the backward error with
 //!   `|A|` in place of `A`), `ell` more squarings are taken.
+//! * **Balancing** of a full matrix that needs squarings (`||A||_1 >
+//!   theta_13`): `A = D A_b D^-1` with `D` diagonal powers of 2
+//!   (`balance.rs`, exact), kept when it lowers the Frobenius norm (what
+//!   it is built to lower) and at most doubles the 1-norm (at most one
+//!   more squaring by the norm alone), and `exp(A) = D exp(A_b) D^-1`. A closed loop with fast poles has rows of
+//!   very different sizes; unbalanced, the LU solve of the Padé quotient
+//!   leaves an error that the squarings amplify (the coupled closed loops
+//!   of `py/bench/bench_dense.py`: a relative error about 5 times
+//!   SciPy's at every size; balanced, the same as SciPy's).
 //! * **Triangular input** (upper or lower, detected; the quasi-triangular
 //!   real Schur factor of [`Expm::compute_schur`]): structured products, and
 //!   after the approximant and every squaring the diagonal, the 2x2
@@ -31,7 +40,8 @@
 
 #![allow(non_snake_case)]
 
-use crate::blas1::{add_scaled, dot, norm1_slice};
+use crate::balance::balance;
+use crate::blas1::{add_scaled, dot, fro, norm1_slice};
 use crate::checks::{check_finite, check_shape};
 use crate::decoupling::Blocks;
 use crate::dims::{Mat, StateAlloc, StateDim, Vect};
@@ -170,6 +180,8 @@ where
     v: Mat<D>,
     t: Mat<D>,
     piv: OVector<usize, D>,
+    /// Diagonal of the balancing `D` (powers of 2).
+    d: OVector<f64, D>,
     /// `1' |A|^p / 2^abs_log2` (largest entry 1) for the overscaling test.
     w: Vect<D>,
     wt: Vect<D>,
@@ -226,6 +238,7 @@ where
             v: z.clone(),
             t: z,
             piv: OVector::<usize, D>::from_element_generic(D::from_usize(n), nalgebra::U1, 0),
+            d: OVector::<f64, D>::from_element_generic(D::from_usize(n), nalgebra::U1, 1.0),
             w: Vect::<D>::zeros_generic(D::from_usize(n), nalgebra::U1),
             wt: Vect::<D>::zeros_generic(D::from_usize(n), nalgebra::U1),
             abs_p: 0,
@@ -362,6 +375,18 @@ where
             self.a *= 0.5f64.powi(s0 as i32);
             norm = norm1_slice(self.a.as_slice(), n);
         }
+        // Balancing, for a full matrix that needs squarings by its norm.
+        let mut balanced = false;
+        if shape == Structure::General && norm.log2() > LOG2_THETA[4] {
+            self.t.copy_from(&self.a);
+            balance(&mut self.t, &mut self.d);
+            let norm_b = norm1_slice(self.t.as_slice(), n);
+            if fro(self.t.as_slice()) < fro(self.a.as_slice()) && norm_b <= 2.0 * norm {
+                std::mem::swap(&mut self.a, &mut self.t);
+                norm = norm_b;
+                balanced = true;
+            }
+        }
         let log2_norm = norm.log2();
         prod(qt, &mut self.a2, &self.a, &self.a);
         let mut pn = PowerNorms {
@@ -455,7 +480,12 @@ where
             }
         }
         self.pade(m, qt, n);
-        // Solve (V - U) R = (V + U)
+        // r_m = (V - U)^-1 (V + U), before squarings of a full or triangular
+        // matrix as I + 2 (V - U)^-1 U (the identity added exactly after
+        // the solve: on the coupled closed loops of the module notes half
+        // the error of the quotient, once squared). The real Schur path
+        // keeps the quotient (the finite-horizon gain's answers).
+        let two_u = s > 0 && !quasi;
         for ((t, o), (v, u)) in self
             .t
             .as_mut_slice()
@@ -464,7 +494,7 @@ where
             .zip(self.v.as_slice().iter().zip(self.u.as_slice()))
         {
             *t = v - u;
-            *o = v + u;
+            *o = if two_u { *u } else { v + u };
         }
         let (umin, umax) = lu_factor(self.t.as_mut_slice(), self.piv.as_mut_slice(), n);
         if umin == 0.0 || umin < f64::EPSILON * umax * 1e-3 {
@@ -480,6 +510,12 @@ where
             n,
             n,
         );
+        if two_u {
+            out.as_mut_slice().iter_mut().for_each(|x| *x *= 2.0);
+            for i in 0..n {
+                out[(i, i)] += 1.0;
+            }
+        }
         // exp(2^-i A) for i = total .. 0, each with its closed-form entries
         // (Code Fragment 2.1) on triangular input; squarings alternate
         // between `out` and `t` (one copy at most).
@@ -515,6 +551,15 @@ where
         }
         if total % 2 == 1 {
             out.copy_from(&self.t);
+        }
+        if balanced {
+            // exp(A) = D exp(A_b) D^-1 (exact: powers of 2).
+            for (col, &dj) in out.as_mut_slice().chunks_exact_mut(n).zip(self.d.iter()) {
+                let dj_inv = 1.0 / dj;
+                for (x, &di) in col.iter_mut().zip(self.d.iter()) {
+                    *x *= di * dj_inv;
+                }
+            }
         }
         if shape == Structure::Lower {
             transpose_in_place(out.as_mut_slice(), n);

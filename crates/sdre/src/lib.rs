@@ -122,6 +122,7 @@
 //! ```
 #![allow(non_snake_case)]
 
+mod balance;
 mod blas1;
 mod care;
 pub mod care_descriptor;

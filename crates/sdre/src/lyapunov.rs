@@ -15,6 +15,7 @@
 
 #![allow(non_snake_case)]
 
+use crate::balance::balance;
 use crate::blas1::symmetrize;
 use crate::checks::{check_finite, check_shape, max_real_part_schur, schur};
 use crate::decoupling::Blocks;
@@ -276,57 +277,6 @@ fn sylvester_kernel(
     Ok(())
 }
 
-/// Parlett-Reinsch diagonal balancing by powers of 2: `A <- D^-1 A D` so
-/// that row and column norms (off the diagonal) are comparable; `d` gets
-/// the diagonal of D. Exact in floating point (powers of 2).
-pub(crate) fn balance<D: StateDim>(A: &mut Mat<D>, d: &mut OVector<f64, D>)
-where
-    DefaultAllocator: StateAlloc<D>,
-{
-    let n = A.nrows();
-    d.fill(1.0);
-    for _sweep in 0..40 {
-        let mut done = true;
-        for i in 0..n {
-            let mut c = 0.0;
-            let mut r = 0.0;
-            for j in 0..n {
-                if j != i {
-                    c += A[(j, i)].abs();
-                    r += A[(i, j)].abs();
-                }
-            }
-            if c == 0.0 || r == 0.0 {
-                continue;
-            }
-            let s = c + r;
-            let mut f = 1.0;
-            let (mut cc, mut rr) = (c, r);
-            while cc < rr / 2.0 {
-                cc *= 2.0;
-                rr /= 2.0;
-                f *= 2.0;
-            }
-            while cc >= rr * 2.0 {
-                cc /= 2.0;
-                rr *= 2.0;
-                f /= 2.0;
-            }
-            if (cc + rr) < 0.95 * s {
-                done = false;
-                d[i] *= f;
-                for j in 0..n {
-                    A[(i, j)] /= f;
-                    A[(j, i)] *= f;
-                }
-            }
-        }
-        if done {
-            break;
-        }
-    }
-}
-
 /// Bartels-Stewart Lyapunov solver with a stored real Schur factorisation of
 /// a fixed matrix `A` (`A = U T U'`).
 ///
@@ -354,6 +304,8 @@ where
     /// than one and `decouple` is set.
     split: Option<Blocks<Subsystem>>,
     decouple: bool,
+    /// Balance `A` before the Schur form (else `d = dinv = 1`).
+    balancing: bool,
     /// `U`, `T`, `d`, `dinv` hold the whole factorisation (assembled lazily
     /// from the components' after a split factorisation).
     assembled: bool,
@@ -376,7 +328,20 @@ where
 {
     /// Factor `A` (real Schur form).
     pub fn new(A: &Mat<D>) -> Result<Self> {
-        Self::with_decoupling(A, true)
+        Self::with_decoupling(A, true, true)
+    }
+
+    /// Factor `A` (real Schur form) without balancing: `A = U T U'` with
+    /// `U` orthogonal, so the solve is backward stable for the equation as
+    /// given (the one-shot [`lyapunov`]). The balanced factorisation of
+    /// [`Self::new`] (`A = (D U) T (D U)^-1`) is what the exponential on
+    /// the Schur form needs (`balanced_schur`, the finite-horizon gain);
+    /// its solve is backward stable for the balanced equation, and the
+    /// residual of the given one is larger by up to the spread of `D`
+    /// (on the coupled closed loops of `py/bench/bench_dense.py` 2 to 4
+    /// times).
+    pub fn without_balancing(A: &Mat<D>) -> Result<Self> {
+        Self::with_decoupling(A, true, false)
     }
 
     /// A solver holding the factorisation of `-I` (`n x n`) that splits the
@@ -387,13 +352,13 @@ where
         for i in 0..n {
             stable[(i, i)] = -1.0;
         }
-        let mut s = Self::with_decoupling(&stable, false)?;
+        let mut s = Self::with_decoupling(&stable, false, true)?;
         s.decouple = true;
         s.split = Some(Blocks::new(n));
         Ok(s)
     }
 
-    fn with_decoupling(A: &Mat<D>, decouple: bool) -> Result<Self> {
+    fn with_decoupling(A: &Mat<D>, decouple: bool, balancing: bool) -> Result<Self> {
         let n = A.nrows();
         check_shape("A", A, n, n)?;
         let g = A.shape_generic().0;
@@ -409,6 +374,7 @@ where
             b2: OVector::from_element_generic(g, U1, (0, 0)),
             split: None,
             decouple,
+            balancing,
             assembled: false,
             tr_valid: false,
         };
@@ -432,6 +398,7 @@ where
         check_finite("A", A)?;
         if self.decouple && n > 1 {
             let split = self.split.get_or_insert_with(|| Blocks::new(n));
+            let balancing = self.balancing;
             let several = split.split(
                 &[A.as_slice()],
                 |sub: &Subsystem| sub.c.nrows(),
@@ -439,7 +406,7 @@ where
                     let mut stable = DMatrix::zeros(k, k);
                     stable.fill_diagonal(-1.0);
                     Ok::<_, SdreError>(Subsystem {
-                        solver: LyapunovSolver::<Dyn>::with_decoupling(&stable, false)?,
+                        solver: LyapunovSolver::<Dyn>::with_decoupling(&stable, false, balancing)?,
                         c: stable.clone(),
                         x: stable,
                     })
@@ -450,7 +417,11 @@ where
             }
         }
         self.tmp.copy_from(A);
-        balance(&mut self.tmp, &mut self.d);
+        if self.balancing {
+            balance(&mut self.tmp, &mut self.d);
+        } else {
+            self.d.fill(1.0);
+        }
         for (v, d) in self.dinv.iter_mut().zip(self.d.iter()) {
             *v = 1.0 / d;
         }
@@ -666,12 +637,13 @@ where
     }
 }
 
-/// Solve the continuous Lyapunov equation `A'X + X A = C` (Bartels-Stewart).
+/// Solve the continuous Lyapunov equation `A'X + X A = C` (Bartels-Stewart on
+/// the unbalanced Schur form: [`LyapunovSolver::without_balancing`]).
 pub fn lyapunov<D: StateDim>(A: &Mat<D>, C: &Mat<D>) -> Result<Mat<D>>
 where
     DefaultAllocator: StateAlloc<D>,
 {
-    LyapunovSolver::new(A)?.solve(C)
+    LyapunovSolver::without_balancing(A)?.solve(C)
 }
 
 /// Solve the Sylvester equation `A X + X B = C` (`A` n x n, `B` m x m, `C` n x m)

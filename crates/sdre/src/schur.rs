@@ -692,7 +692,7 @@ mod tests {
         let m = nalgebra::SMatrix::<f64, 6, 6>::from_column_slice(&SCOUT_ARM_CLOSED_LOOP);
         let mut balanced = m;
         let mut d = nalgebra::SVector::<f64, 6>::zeros();
-        crate::lyapunov::balance(&mut balanced, &mut d);
+        crate::balance::balance(&mut balanced, &mut d);
         for matrix in [m, balanced] {
             let mut h = matrix.as_slice().to_vec();
             let mut z = vec![0.0; n * n];

@@ -67,6 +67,11 @@ fn reference_cases_match_high_precision_exponentials() {
         "triangular_logm" => 1e-6,
         // 3e-13: the small entries of e^A are 1e-9 of the large ones.
         "moler" => 1e-12,
+        // Relative condition number 1.5e4 (scipy.linalg.expm_cond), so
+        // cond * u = 1.7e-12; with 3 to 8 squarings the computed error moves
+        // between 2e-14 and 7e-13 (SciPy's worst entry: 9.1e-14, this
+        // crate's: 3.2e-13).
+        "burkardt_12" => 1e-12,
         _ => 1e-13,
     };
     let data = reference_data();
