@@ -31,7 +31,8 @@ residual ``||A'X + XA - XGX + Q||_F / (||Q|| + 2 ||A'X|| + ||XGX||)``,
 relative Lyapunov residual ``||A X + X A' + C||_F / (2 ||A X|| + ||C||)``,
 and for expm the relative error against an exponential computed in
 extended precision (numpy ``longdouble``: Taylor series of degree 30 with
-scaling and squaring).
+scaling and squaring; on these matrices within 1e-15 of a 200-bit
+exponential, so the errors of 1e-14 it measures are the contenders').
 """
 
 import argparse

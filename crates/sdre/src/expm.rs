@@ -23,11 +23,14 @@
 //!   theta_13`): `A = D A_b D^-1` with `D` diagonal powers of 2
 //!   (`balance.rs`, exact), kept when it lowers the Frobenius norm (what
 //!   it is built to lower) and at most doubles the 1-norm (at most one
-//!   more squaring by the norm alone), and `exp(A) = D exp(A_b) D^-1`. A closed loop with fast poles has rows of
-//!   very different sizes; unbalanced, the LU solve of the Padé quotient
-//!   leaves an error that the squarings amplify (the coupled closed loops
-//!   of `py/bench/bench_dense.py`: a relative error about 5 times
-//!   SciPy's at every size; balanced, the same as SciPy's).
+//!   more squaring by the norm alone), and `exp(A) = D exp(A_b) D^-1`.
+//!   With squarings to follow, the approximant is formed as
+//!   `I + 2 (V - U)^-1 U` (see `compute_impl`). A closed loop with fast
+//!   poles has rows of very different sizes; unbalanced, the LU solve of
+//!   the Padé quotient leaves an error that the squarings amplify (the
+//!   coupled closed loops of `py/bench/bench_dense.py`: a relative error 5
+//!   to 8 times SciPy's at every size; balanced, 2 to 3 times; with the
+//!   `I + 2 (V - U)^-1 U` form as well, SciPy's).
 //! * **Triangular input** (upper or lower, detected; the quasi-triangular
 //!   real Schur factor of [`Expm::compute_schur`]): structured products, and
 //!   after the approximant and every squaring the diagonal, the 2x2

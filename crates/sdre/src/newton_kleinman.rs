@@ -131,7 +131,8 @@ fn line_search(a: f64, b: f64, c: f64) -> f64 {
 /// Stops when the relative residual is at most `tol`; or, once below
 /// `accept`, when it is under the step's rounding floor (the Bartels-Stewart
 /// backward-error bound `4 n eps ||A_cl|| ||K||`, relative to the residual
-/// scale) or stops falling quadratically. Errors:
+/// scale), under the residual's own rounding (`sqrt(n) eps`) or stops
+/// falling quadratically. Errors:
 /// `ClosedLoopNotHurwitz` when an iterate's closed loop is not stable (the
 /// starting gain is not stabilising), `NoConvergence`.
 #[allow(clippy::too_many_arguments)]
@@ -195,6 +196,12 @@ where
         // in units of the residual scale.
         let floor =
             4.0 * n as f64 * f64::EPSILON * fro(w.acl.as_slice()) * fro(w.c.as_slice()) / scale;
+        // The residual's own rounding (n-term inner products, errors of
+        // either sign: about sqrt(n) eps of the scale): below it a further
+        // step's gain cannot be seen, and the refinement to the rounding
+        // floor (`Settings::one_shot`, whose `tol` is below it) would spend
+        // one more Schur form only to find that the residual stopped falling.
+        let evaluation_floor = (n as f64).sqrt() * f64::EPSILON;
         if !r.is_finite() {
             return Err(SdreError::NoConvergence {
                 method: "Newton-Kleinman",
@@ -211,7 +218,7 @@ where
             });
         }
         K.copy_from(&w.kn);
-        if r <= tol || (r <= accept && (r <= floor || r > 0.25 * prev)) {
+        if r <= tol || (r <= accept && (r <= floor || r <= evaluation_floor || r > 0.25 * prev)) {
             return Ok(NkOutcome {
                 iterations: it,
                 residual: r,

@@ -69,7 +69,8 @@ impl Settings {
     /// Settings for a solve outside a control loop (the one-shot [`care`](fn@crate::care),
     /// the Python `care`): Newton-Kleinman refinement to the rounding floor
     /// (`newton_tol = 1e-16`, up to 4 steps; the refinement stops when the
-    /// residual stops falling, and a step is kept only when it lowers the
+    /// residual stops falling or is below its own evaluation's rounding,
+    /// `sqrt(n) eps`, and a step is kept only when it lowers the
     /// residual), where the loop's default stops at 1e-11.
     pub fn one_shot() -> Settings {
         Settings {
