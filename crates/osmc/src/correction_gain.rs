@@ -84,6 +84,7 @@ where
     load: OVector<f64, J>,
     nu: OVector<f64, J>,
     mk: OMatrix<f64, J, J>,
+    product: crate::product::Product,
 }
 
 impl<J: Dim> CorrectionWork<J>
@@ -97,6 +98,7 @@ where
             load: OVector::zeros_generic(j, U1),
             nu: OVector::zeros_generic(j, U1),
             mk: OMatrix::zeros_generic(j, j),
+            product: crate::product::Product::new(n),
         }
     }
 }
@@ -130,7 +132,7 @@ pub fn correction_gain<J: Dim, X: StateDim>(
             + bounds.payload * work.load[j].abs()
             + bounds.disturbance[j];
     }
-    crate::product::mul_into(&n.M_inv, K22, &mut work.mk);
+    work.product.mul_into(&n.M_inv, K22, &mut work.mk);
     for i in 0..dof {
         let mut f = 0.0;
         for j in 0..dof {

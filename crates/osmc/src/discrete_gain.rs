@@ -8,7 +8,7 @@
 //! ```
 //!
 //! One DARE per control step, warm-started from the previous step's `P`
-//! (Newton steps, `sdre::DareSolver::solve_from`); the workspaces are
+//! (Newton steps, `sdre::DareSolver::solve_warm_into`); the workspaces are
 //! allocated in [`DiscreteGain::new`] and on the first step, so the steps
 //! after it allocate nothing.
 
@@ -110,13 +110,12 @@ where
                 .problem
                 .insert(DareProblem::new(&self.Ad, &self.Bd, &self.Qd, &self.Rd)?),
         };
-        let sol = if self.warm {
-            self.solver.solve_from(problem, &self.P)?
+        if self.warm {
+            self.solver
+                .solve_warm_into(problem, &mut self.P, &mut self.K)?;
         } else {
-            self.solver.solve(problem)?
-        };
-        self.P = sol.X;
-        self.K = sol.K;
+            self.solver.solve_into(problem, &mut self.P, &mut self.K)?;
+        }
         self.warm = true;
         Ok(())
     }

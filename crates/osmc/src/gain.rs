@@ -43,12 +43,17 @@ where
     /// `g(x)`: least-squares coordinate along `(dA0, dS0)`, blocks normalised.
     #[allow(non_snake_case)]
     fn g(&self, A: &Mat<D>, S: &Mat<D>) -> f64 {
-        let mut ga = 0.0;
-        let mut gs = 0.0;
-        for i in 0..A.len() {
-            ga += (A[i] - self.A0[i]) * self.dA0[i];
-            gs += (S[i] - self.S0[i]) * self.dS0[i];
-        }
+        // Over the column-major slices: a matrix's linear index divides by
+        // its row count (the entries and their order are the same).
+        let dot = |m: &Mat<D>, m0: &Mat<D>, dm: &Mat<D>| {
+            let mut acc = 0.0;
+            for ((x, x0), d) in m.as_slice().iter().zip(m0.as_slice()).zip(dm.as_slice()) {
+                acc += (x - x0) * d;
+            }
+            acc
+        };
+        let ga = dot(A, &self.A0, &self.dA0);
+        let gs = dot(S, &self.S0, &self.dS0);
         let parts = (self.wA > 0.0) as u8 + (self.wS > 0.0) as u8;
         if parts == 0 {
             0.0
@@ -281,17 +286,20 @@ where
                 max_order,
                 series: false,
             } => {
-                let problem = RiccatiProblem::from_s(A, S, &self.Q)?;
-                if self.psa.is_none() {
-                    let settings = PsaSettings {
-                        max_order,
-                        ..PsaSettings::default()
-                    };
-                    self.psa = Some(PsaGeneral::new(&problem, settings)?);
-                }
-                if let Some(psa) = self.psa.as_mut() {
-                    self.K = psa.eval(A, Some(S))?.K;
-                }
+                // The expansion point is the first step's pair; later
+                // steps evaluate the series about it in place.
+                let psa = match self.psa.as_mut() {
+                    Some(psa) => psa,
+                    None => {
+                        let problem = RiccatiProblem::from_s(A, S, &self.Q)?;
+                        let settings = PsaSettings {
+                            max_order,
+                            ..PsaSettings::default()
+                        };
+                        self.psa.insert(PsaGeneral::new(&problem, settings)?)
+                    }
+                };
+                psa.eval_into(A, Some(S), &mut self.K)?;
                 self.K_dot.as_mut_slice().fill(0.0);
             }
             Source::Exact => {

@@ -14,7 +14,7 @@ use sdre::StateDim;
 use crate::controller::{ReferenceOf, ScoutJoints, ScoutStates, StateOf, ARMS, DOF, STATES};
 use crate::dims::{check_dim, dim, LawAlloc};
 use crate::error::ControlError;
-use crate::product::mul_into;
+use crate::product::Product;
 use crate::spd_inverse::SpdInverse;
 
 /// A matrix on the Scout's state `x = [q; q_dot]` (`STATES x STATES`):
@@ -87,6 +87,7 @@ where
     /// Geometric Jacobians (6 x n) of the end effectors.
     jacobians: Vec<OMatrix<f64, U6, J>>,
     /// Scratch: `n x n` products, joint vectors.
+    product: Product,
     w: OMatrix<f64, J, J>,
     w2: OMatrix<f64, J, J>,
     v: OVector<f64, J>,
@@ -181,6 +182,7 @@ where
             payload,
             R_inv: (&R_inv + R_inv.transpose()) * 0.5,
             jacobians: vec![OMatrix::<f64, U6, J>::zeros_generic(U6, j); arms],
+            product: Product::new(n),
             w: jj(),
             w2: jj(),
             v: jv(),
@@ -279,15 +281,15 @@ where
         }
         // A_22 = -M^-1 (C + B_v), B_2 = M^-1, S_22 = M^-1 R^-1 M^-1
         // (symmetrised); the other blocks are fixed from construction.
-        mul_into(&st.M_inv, &st.C_v, &mut self.w);
-        mul_into(&st.M_inv, &self.R_inv, &mut self.w2);
+        self.product.mul_into(&st.M_inv, &st.C_v, &mut self.w);
+        self.product.mul_into(&st.M_inv, &self.R_inv, &mut self.w2);
         for c in 0..n {
             for r in 0..n {
                 st.A[(n + r, n + c)] = -self.w[(r, c)];
                 st.B[(n + r, c)] = st.M_inv[(r, c)];
             }
         }
-        mul_into(&self.w2, &st.M_inv, &mut self.w);
+        self.product.mul_into(&self.w2, &st.M_inv, &mut self.w);
         for c in 0..n {
             for r in 0..n {
                 st.S[(n + r, n + c)] = (self.w[(r, c)] + self.w[(c, r)]) * 0.5;

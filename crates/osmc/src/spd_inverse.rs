@@ -72,6 +72,9 @@ fn invert_block(
     out: &mut [f64],
 ) -> bool {
     let k = idx.len();
+    if k == 0 {
+        return true;
+    }
     if k == 3 {
         let block = Matrix3::from_fn(|r, c| m[idx[c] * n + idx[r]]);
         let Some(b) = scout_dyn::spd3_inverse(&block) else {
@@ -84,9 +87,18 @@ fn invert_block(
         }
         return true;
     }
+    // A block of consecutive joints (each arm of a tree, ascending) is
+    // copied by column slices.
+    let first = idx[0];
+    let consecutive = idx[k - 1] - first == k - 1;
     for (c, &jc) in idx.iter().enumerate() {
-        for (r, &jr) in idx.iter().enumerate() {
-            a[c * k + r] = m[jc * n + jr];
+        let dst = &mut a[c * k..(c + 1) * k];
+        if consecutive {
+            dst.copy_from_slice(&m[jc * n + first..jc * n + first + k]);
+        } else {
+            for (x, &jr) in dst.iter_mut().zip(idx) {
+                *x = m[jc * n + jr];
+            }
         }
     }
     if !cholesky_inverse(&mut a[..k * k], k, &mut inv[..k * k]) {
@@ -101,43 +113,56 @@ fn invert_block(
 }
 
 /// `inv = a^-1` for the SPD column-major `k x k` `a` (overwritten by its
-/// lower Cholesky factor `L`): `L L^T x = e_c` column by column.
+/// lower Cholesky factor `L`): `L L^T x = e_c` column by column, every
+/// inner loop over a contiguous column of `L`.
 fn cholesky_inverse(a: &mut [f64], k: usize, inv: &mut [f64]) -> bool {
+    // Right-looking factorisation: column j scaled, then the trailing
+    // columns updated by it.
     for j in 0..k {
-        let mut d = a[j * k + j];
-        for p in 0..j {
-            d -= a[p * k + j] * a[p * k + j];
-        }
+        let d = a[j * k + j];
         if !(d > 0.0 && d.is_finite()) {
             return false;
         }
         let d = d.sqrt();
-        a[j * k + j] = d;
-        for i in j + 1..k {
-            let mut v = a[j * k + i];
-            for p in 0..j {
-                v -= a[p * k + i] * a[p * k + j];
+        let (done, rest) = a.split_at_mut((j + 1) * k);
+        let col = &mut done[j * k..];
+        col[j] = d;
+        for x in &mut col[j + 1..] {
+            *x /= d;
+        }
+        for (c, trailing) in rest.chunks_exact_mut(k).enumerate() {
+            let c = j + 1 + c;
+            let l = col[c];
+            if l != 0.0 {
+                for (t, x) in trailing[c..].iter_mut().zip(&col[c..]) {
+                    *t -= l * x;
+                }
             }
-            a[j * k + i] = v / d;
         }
     }
     for c in 0..k {
         let x = &mut inv[c * k..(c + 1) * k];
-        // L y = e_c
-        for i in 0..k {
-            let mut v = if i == c { 1.0 } else { 0.0 };
-            for p in 0..i {
-                v -= a[p * k + i] * x[p];
+        x.fill(0.0);
+        x[c] = 1.0;
+        // L y = e_c (y is zero above row c).
+        for i in c..k {
+            let col = &a[i * k..(i + 1) * k];
+            let yi = x[i] / col[i];
+            x[i] = yi;
+            if yi != 0.0 {
+                for (t, l) in x[i + 1..].iter_mut().zip(&col[i + 1..]) {
+                    *t -= yi * l;
+                }
             }
-            x[i] = v / a[i * k + i];
         }
         // L^T x = y
         for i in (0..k).rev() {
+            let col = &a[i * k..(i + 1) * k];
             let mut v = x[i];
-            for p in i + 1..k {
-                v -= a[i * k + p] * x[p];
+            for (l, xp) in col[i + 1..].iter().zip(&x[i + 1..]) {
+                v -= l * xp;
             }
-            x[i] = v / a[i * k + i];
+            x[i] = v / col[i];
         }
     }
     true
@@ -174,6 +199,28 @@ mod tests {
             let err = (&m * &inv - DMatrix::identity(5, 5)).abs().max();
             assert!(err < 1e-12, "coupled {coupled}: |M M^-1 - I| = {err:e}");
         }
+    }
+
+    #[test]
+    fn inverts_blocks_of_interleaved_joints() {
+        // Joints {0, 2, 5} and {1, 3, 4, 6}: no block is consecutive.
+        let n = 7;
+        let first = [true, false, true, false, false, true, false];
+        let m = DMatrix::from_fn(n, n, |i, j| {
+            if first[i] != first[j] {
+                0.0
+            } else if i == j {
+                3.0 + i as f64
+            } else {
+                0.4 / (1.0 + (i + j) as f64)
+            }
+        });
+        let mut w = SpdInverse::new(vec![vec![0, 2, 5], vec![1, 3, 4, 6]]);
+        let mut out = vec![f64::NAN; n * n];
+        assert!(w.invert(m.as_slice(), n, &mut out));
+        let inv = DMatrix::from_column_slice(n, n, &out);
+        let err = (&m * &inv - DMatrix::identity(n, n)).abs().max();
+        assert!(err < 1e-12, "|M M^-1 - I| = {err:e}");
     }
 
     #[test]

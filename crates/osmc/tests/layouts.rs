@@ -404,7 +404,7 @@ fn a_shared_torso_is_solved_as_one_coupled_riccati_problem() {
 
 /// Steps after the first allocate nothing, for the dynamic-size path on
 /// the Scout, two Pandas and TIAGo dual (exact finite-horizon and steady
-/// gains, the PSA series; OSMC and SDRE).
+/// gains, the PSA series and the general PSA; OSMC and SDRE).
 #[test]
 fn dynamic_steps_do_not_allocate() {
     let scout = Robot::scout();
@@ -445,6 +445,13 @@ fn dynamic_steps_do_not_allocate() {
             horizon: Horizon::Steady,
             ..base.clone()
         };
+        let general = DynSettings {
+            gain: GainSourceOf::Psa {
+                max_order: 4,
+                form: PsaFormOf::General,
+            },
+            ..steady.clone()
+        };
         let cases: Vec<(&str, Box<dyn Controller<_, DynStepOutput>>)> = vec![
             (
                 "osmc/exact_finite",
@@ -465,6 +472,14 @@ fn dynamic_steps_do_not_allocate() {
             (
                 "sdre/psa_series",
                 Box::new(DynSdre::new(robot.clone(), &series).unwrap()),
+            ),
+            (
+                "osmc/psa_general",
+                Box::new(DynOsmc::new(robot.clone(), &general).unwrap()),
+            ),
+            (
+                "sdre/psa_general",
+                Box::new(DynSdre::new(robot.clone(), &general).unwrap()),
             ),
         ];
         for (name, mut ctrl) in cases {

@@ -471,27 +471,24 @@ where
     /// Solve (cold): SDA when `R > 0`, else (or when the SDA's answer fails
     /// the checks) the symplectic Schur method; Newton-refined and verified.
     pub fn solve(&mut self, p: &DareProblem<D, M>) -> Result<DareSolution<D, M>> {
-        if p.n() != self.n || p.m() != self.m {
-            return Err(SdreError::DimensionMismatch {
-                name: "DARE problem",
-                expected: (self.n, self.m),
-                found: (p.n(), p.m()),
-            });
-        }
-        let report = self.run(p)?;
-        // X = E^-T Y E^-1 (Y itself without E); K from the reduced terms.
-        match &p.Einv {
-            Some((Ei, _)) => {
-                self.X = Ei.transpose() * &self.best * Ei;
-                symmetrize(&mut self.X);
-            }
-            None => self.X.copy_from(&self.best),
-        }
-        Ok(DareSolution {
-            X: self.X.clone(),
-            K: self.terms.K.clone(),
-            report,
-        })
+        let report = self.solve_cold_inner(p)?;
+        Ok(self.solution(report))
+    }
+
+    /// As [`Self::solve`], with `X` and the gain `K` written into the given
+    /// matrices (`n x n`, `m x n`, checked); without `E` this allocates
+    /// nothing after the first solve for any dimension.
+    pub fn solve_into(
+        &mut self,
+        p: &DareProblem<D, M>,
+        X: &mut Mat<D>,
+        K: &mut OMatrix<f64, M, D>,
+    ) -> Result<DareReport> {
+        self.check_outputs(X, K)?;
+        let report = self.solve_cold_inner(p)?;
+        X.copy_from(&self.X);
+        K.copy_from(&self.terms.K);
+        Ok(report)
     }
 
     /// Solve warm from `X0`, the solution of a nearby problem (the last
@@ -501,6 +498,39 @@ where
     /// the cold [`Self::solve`] answers instead. Without `E` this allocates
     /// nothing for fixed sizes (a problem with `E` is solved cold).
     pub fn solve_from(&mut self, p: &DareProblem<D, M>, X0: &Mat<D>) -> Result<DareSolution<D, M>> {
+        check_shape("X0", X0, self.n, self.n)?;
+        check_finite("X0", X0)?;
+        self.Y.copy_from(X0);
+        let report = self.solve_warm_inner(p)?;
+        Ok(self.solution(report))
+    }
+
+    /// As [`Self::solve_from`] with the warm start in `X` on entry and the
+    /// solution in `X` on return, its gain in `K` (`n x n`, `m x n`,
+    /// checked): the call of a control loop that keeps its last solution.
+    /// Without `E` this allocates nothing after the first solve for any
+    /// dimension.
+    pub fn solve_warm_into(
+        &mut self,
+        p: &DareProblem<D, M>,
+        X: &mut Mat<D>,
+        K: &mut OMatrix<f64, M, D>,
+    ) -> Result<DareReport> {
+        self.check_outputs(X, K)?;
+        check_finite("X0", X)?;
+        self.Y.copy_from(X);
+        let report = self.solve_warm_inner(p)?;
+        X.copy_from(&self.X);
+        K.copy_from(&self.terms.K);
+        Ok(report)
+    }
+
+    fn check_outputs(&self, X: &Mat<D>, K: &OMatrix<f64, M, D>) -> Result<()> {
+        check_shape("X", X, self.n, self.n)?;
+        check_shape("K", K, self.m, self.n)
+    }
+
+    fn check_problem(&self, p: &DareProblem<D, M>) -> Result<()> {
         if p.n() != self.n || p.m() != self.m {
             return Err(SdreError::DimensionMismatch {
                 name: "DARE problem",
@@ -508,24 +538,48 @@ where
                 found: (p.n(), p.m()),
             });
         }
-        check_shape("X0", X0, self.n, self.n)?;
-        check_finite("X0", X0)?;
-        if self.n == 0 || p.Einv.is_some() {
-            return self.solve(p);
+        Ok(())
+    }
+
+    /// The latest answer (`self.X`, `self.terms.K`) as an owned solution.
+    fn solution(&self, report: DareReport) -> DareSolution<D, M> {
+        DareSolution {
+            X: self.X.clone(),
+            K: self.terms.K.clone(),
+            report,
         }
-        self.Y.copy_from(X0);
+    }
+
+    /// The cold solve into `self.X` and `self.terms.K`.
+    fn solve_cold_inner(&mut self, p: &DareProblem<D, M>) -> Result<DareReport> {
+        self.check_problem(p)?;
+        let report = self.run(p)?;
+        // X = E^-T Y E^-1 (Y itself without E); K from the reduced terms.
+        match &p.Einv {
+            Some((Ei, _)) => {
+                self.X = Ei.transpose() * &self.best * Ei;
+                symmetrize(&mut self.X);
+            }
+            None => self.X.copy_from(&self.best),
+        }
+        Ok(report)
+    }
+
+    /// The warm solve from the start in `self.Y` into `self.X` and
+    /// `self.terms.K` (the cold solve when the warm one fails).
+    fn solve_warm_inner(&mut self, p: &DareProblem<D, M>) -> Result<DareReport> {
+        self.check_problem(p)?;
+        if self.n == 0 || p.Einv.is_some() {
+            return self.solve_cold_inner(p);
+        }
         symmetrize(&mut self.Y);
         let d = p.reduced();
         match self.refine_and_verify(p, &d, 0.0, DareMethod::Newton, 0) {
             Ok(report) if !matches!(report.stability, DiscreteStability::NearUnitCircle { .. }) => {
                 self.X.copy_from(&self.best);
-                Ok(DareSolution {
-                    X: self.X.clone(),
-                    K: self.terms.K.clone(),
-                    report,
-                })
+                Ok(report)
             }
-            _ => self.solve(p),
+            _ => self.solve_cold_inner(p),
         }
     }
 

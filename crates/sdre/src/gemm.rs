@@ -92,9 +92,17 @@ struct Product<'a> {
     tb: Op,
 }
 
-/// One copy of the size dispatch for every caller of [`gemm`].
+/// One copy of the size dispatch for every caller of [`gemm`]. At a
+/// 7-joint arm's 14 states faer's product beats the fixed-size column
+/// loops (the two Pandas' finite-horizon step: 6.66 against 3.70 million
+/// instructions in its products per 20 steps), so the product keeps its
+/// general form there.
 fn product(p: Product<'_>) {
-    fixed_size::run(p)
+    if p.n == fixed_size::SEVEN_JOINT_ARM_STATES {
+        p.general()
+    } else {
+        fixed_size::run(p)
+    }
 }
 
 impl SizedKernel for Product<'_> {

@@ -173,6 +173,6 @@ pub use finite_horizon::{FiniteHorizon, FiniteHorizonGain};
 pub use lqr::{dlqr, lqr, Lqr};
 pub use lyapunov::{lyapunov, sylvester, LyapunovSolver};
 pub use problem::RiccatiProblem;
-pub use psa::{PsaGeneral, PsaResult, PsaSeries, PsaSettings, PsaStatus};
+pub use psa::{PsaGeneral, PsaReport, PsaResult, PsaSeries, PsaSettings, PsaStatus};
 pub use settings::Settings;
 pub use stein::{dlyap, stein, SteinSolver};

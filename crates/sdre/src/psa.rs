@@ -368,6 +368,20 @@ where
     pub truncation_residual: f64,
 }
 
+/// What a [`PsaGeneral::eval_into`] did (the fields of [`PsaResult`]
+/// without the gain).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PsaReport {
+    /// Order N used.
+    pub order: usize,
+    /// `||K_N|| / ||sum||` of the last term.
+    pub last_term_rel: f64,
+    /// True when the early stop (`last_term_rel <= tol`) was reached.
+    pub converged: bool,
+    /// Relative CARE residual of `K` against the exact equation for `(A, S, Q)`.
+    pub truncation_residual: f64,
+}
+
 /// The general PSA: `dA(x) = A(x) - A_0` (and `dS = S(x) - S_0`) known only
 /// at run time, eps = 1; each term is one Lyapunov solve with the stored
 /// Schur form of `A_cl0`.
@@ -403,8 +417,29 @@ where
 
     /// Online: the series for `A` (and `S`, if given; else `S_0`). Errors with
     /// [`SdreError::PsaDiverged`] when two consecutive terms grow (from order 2 on).
+    /// Allocating form of [`Self::eval_into`].
     pub fn eval(&mut self, A: &Mat<D>, S: Option<&Mat<D>>) -> Result<PsaResult<D>> {
+        let mut K = self.core.terms[0].clone();
+        let r = self.eval_into(A, S, &mut K)?;
+        Ok(PsaResult {
+            K,
+            order: r.order,
+            last_term_rel: r.last_term_rel,
+            converged: r.converged,
+            truncation_residual: r.truncation_residual,
+        })
+    }
+
+    /// As [`Self::eval`], with the sum written into `K` (`n x n`, checked):
+    /// allocates nothing for any dimension.
+    pub fn eval_into(
+        &mut self,
+        A: &Mat<D>,
+        S: Option<&Mat<D>>,
+        K: &mut Mat<D>,
+    ) -> Result<PsaReport> {
         let n = self.core.p0.n();
+        check_shape("K", K, n, n)?;
         check_perturbation("A", A, n, false)?;
         self.dA.copy_from(A);
         self.dA -= &self.core.p0.A;
@@ -416,7 +451,7 @@ where
         } else {
             false
         };
-        let mut K = self.core.terms[0].clone();
+        K.copy_from(&self.core.terms[0]);
         let mut prev_norm = fro(K.as_slice());
         let mut grew = false;
         let mut order = self.settings.max_order;
@@ -425,7 +460,7 @@ where
         for k in 1..=self.settings.max_order {
             let dS = if has_ds { Some(&self.dS) } else { None };
             let nk = self.core.next_term(k, &self.dA, dS)?;
-            K += &self.core.terms[k];
+            *K += &self.core.terms[k];
             let ratio = nk / prev_norm.max(f64::MIN_POSITIVE);
             if k >= 2 && ratio > 1.0 {
                 if grew {
@@ -446,21 +481,22 @@ where
                 break;
             }
         }
-        let mut Sx = self.core.p0.S.clone();
+        // S(x) = S_0 + dS into dS (dS is not needed after the terms).
         if has_ds {
-            Sx += &self.dS;
+            self.dS += &self.core.p0.S;
+        } else {
+            self.dS.copy_from(&self.core.p0.S);
         }
         let (truncation_residual, _) = care_residual_into(
             A,
-            &Sx,
+            &self.dS,
             &self.core.p0.Q,
-            &K,
+            K,
             &mut self.res,
             &mut self.core.t1,
             &mut self.core.t2,
         );
-        Ok(PsaResult {
-            K,
+        Ok(PsaReport {
             order,
             last_term_rel,
             converged,

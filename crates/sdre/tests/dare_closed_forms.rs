@@ -461,3 +461,44 @@ fn warm_start_reaches_the_root_or_falls_back() {
         Err(SdreError::DimensionMismatch { .. })
     ));
 }
+
+/// The in-place forms of the control loop (`solve_into`, then
+/// `solve_warm_into` with the last solution in the output) answer the
+/// scalar DARE's stabilising root and its gain in closed form, and refuse
+/// outputs of the wrong size.
+#[test]
+fn in_place_solves_reach_the_closed_form() {
+    let (a, b, q, r) = (1.5, 0.5, 2.0, 0.3);
+    let x = scalar_dare(a, b, q, r, 0.0);
+    let k = a * b * x / (r + b * b * x);
+    let x_moved = scalar_dare(a * 1.01, b, q, r, 0.0);
+    let k_moved = a * 1.01 * b * x_moved / (r + b * b * x_moved);
+    let dyn1 = |v: f64| DMatrix::from_element(1, 1, v);
+    let mut p = DareProblem::new(&dyn1(a), &dyn1(b), &dyn1(q), &dyn1(r)).unwrap();
+    let mut solver =
+        DareSolver::<nalgebra::Dyn, nalgebra::Dyn>::new(1, 1, Settings::default()).unwrap();
+    let (mut X, mut K) = (dyn1(0.0), dyn1(0.0));
+    let cold = solver.solve_into(&p, &mut X, &mut K).unwrap();
+    assert_ne!(cold.method, DareMethod::Newton);
+    assert!((X[(0, 0)] - x).abs() <= 1e-12 * x, "{} vs {x}", X[(0, 0)]);
+    assert!((K[(0, 0)] - k).abs() <= 1e-12 * k);
+    p.set_pair(&dyn1(a * 1.01), &dyn1(b)).unwrap();
+    let warm = solver.solve_warm_into(&p, &mut X, &mut K).unwrap();
+    assert_eq!(warm.method, DareMethod::Newton);
+    assert!((X[(0, 0)] - x_moved).abs() <= 1e-10 * x_moved);
+    assert!((K[(0, 0)] - k_moved).abs() <= 1e-10 * k_moved);
+    let mut wrong = DMatrix::<f64>::zeros(2, 2);
+    assert!(matches!(
+        solver.solve_into(&p, &mut wrong, &mut K),
+        Err(SdreError::DimensionMismatch { .. })
+    ));
+    assert!(matches!(
+        solver.solve_warm_into(&p, &mut X, &mut wrong),
+        Err(SdreError::DimensionMismatch { .. })
+    ));
+    let mut nan = dyn1(f64::NAN);
+    assert!(matches!(
+        solver.solve_warm_into(&p, &mut nan, &mut K),
+        Err(SdreError::NonFinite { .. })
+    ));
+}

@@ -175,6 +175,16 @@ fn general_form_converges_and_reports_divergence() {
     assert!(r.converged && r.order < 20, "{} {}", r.converged, r.order);
     assert!((&r.K - &Kx).norm() / Kx.norm() < 1e-11);
     assert!(r.truncation_residual < 1e-11);
+    // In place: the same sum into the caller's matrix; a wrong size is refused.
+    let mut K = &Kx * 0.0;
+    let report = psa.eval_into(&A, Some(&S), &mut K).unwrap();
+    assert!(report.converged && report.order == r.order);
+    assert!((&K - &Kx).norm() / Kx.norm() < 1e-11);
+    let mut wrong = DMatrix::<f64>::zeros(1, 1);
+    assert!(matches!(
+        psa.eval_into(&A, Some(&S), &mut wrong),
+        Err(SdreError::DimensionMismatch { .. })
+    ));
     // Large perturbation: the series diverges and says so.
     let A = p.a() + &dA * 3.0;
     match psa.eval(&A, None) {
