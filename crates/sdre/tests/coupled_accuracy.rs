@@ -2,8 +2,8 @@
 //! Scout's shape (`test_support::coupled`, the matrices of
 //! `py/bench/bench_dense.py`), against references computed here in
 //! double-double arithmetic (about 106 bits): the exponential of the stiff
-//! closed loop (Taylor series with scaling and squaring) and the residual
-//! of the one-shot Lyapunov solve.
+//! closed loop (Taylor series with scaling and squaring) and the residuals
+//! of the one-shot Lyapunov and CARE solves.
 //!
 //! The bounds are the peers' accuracy on the same problems (bench_dense.py:
 //! `scipy.linalg.expm`'s relative error 1.1e-14 at n = 12 and 1.0e-14 at
@@ -196,5 +196,33 @@ fn lyapunov_residual_at_slicot_level() {
         let Xb = balanced.solve(&(-&c)).unwrap();
         let res_b = lyapunov_residual(&acl, &c, &Xb);
         assert!(res_b < 1e-11, "n = {n}: balanced residual {res_b:e}");
+    }
+}
+
+/// `||A'K + KA - KSK + Q||_F / (||Q|| + 2 ||A'K|| + ||KSK||)` in
+/// double-double.
+fn care_residual(A: &DMatrix<f64>, S: &DMatrix<f64>, Q: &DMatrix<f64>, K: &DMatrix<f64>) -> f64 {
+    let k = DdMat::from(K);
+    let atk = DdMat::from(A).transpose().mul(&k);
+    let ksk = k.mul(&DdMat::from(S)).mul(&k);
+    let r = atk
+        .add(&atk.transpose())
+        .add(&ksk.scale(-1.0))
+        .add(&DdMat::from(Q));
+    r.fro() / (Q.norm() + 2.0 * atk.fro() + ksk.fro())
+}
+
+/// The one-shot CARE refines the doubling's answer with one Newton step to
+/// the rounding floor (a second step could not lower a residual at the
+/// level of its own evaluation); SLICOT `sb02md`'s residual on these
+/// problems is 6e-13 (bench_dense.py).
+#[test]
+fn one_shot_care_refines_once_to_the_rounding_floor() {
+    for n in [24, 48] {
+        let c = scout_shaped(n);
+        let sol = sdre::care(&c.A, &c.B, &c.Q, &c.R).unwrap();
+        assert_eq!(sol.report.refinement_steps, 1, "n = {n}: {:?}", sol.report);
+        let res = care_residual(&c.A, &c.S, &c.Q, &sol.K);
+        assert!(res < 1e-15, "n = {n}: residual {res:e}");
     }
 }
