@@ -33,7 +33,7 @@ fn output(out: Option<&Path>, config: &Config) -> Option<PathBuf> {
 }
 
 /// The files a run reads, which its output must not replace: the
-/// configuration file and the URDF it names.
+/// configuration file and the URDFs it names.
 pub fn inputs(config_file: Option<&Path>, config: &Config) -> Vec<Input> {
     let mut v = Vec::new();
     if let Some(p) = config_file {
@@ -42,7 +42,7 @@ pub fn inputs(config_file: Option<&Path>, config: &Config) -> Vec<Input> {
             path: p.to_path_buf(),
         });
     }
-    if let Some(u) = &config.robot.urdf {
+    for u in config.robot.urdf_files() {
         v.push(Input {
             what: "URDF".into(),
             path: PathBuf::from(u),

@@ -18,6 +18,7 @@ pub fn run(urdf: Option<&Path>, ee: &[String], locks: &[String]) -> anyhow::Resu
             urdf: urdf.map(|p| p.to_string_lossy().into_owned()),
             end_effectors: ee.to_vec(),
             lock: locks.to_vec(),
+            arms: Vec::new(),
         };
         let what = urdf.map_or("the embedded Scout".to_string(), |p| {
             p.display().to_string()
@@ -166,6 +167,7 @@ mod tests {
             urdf: Some(path.to_string_lossy().into_owned()),
             end_effectors: vec!["l_tool".into(), "r_tool".into()],
             lock: vec!["base_float".into(), "head_pan=0.4".into()],
+            arms: Vec::new(),
         };
         let text = describe(&section.load().expect("loads").0);
         assert!(text.contains("share joints"), "{text}");

@@ -290,6 +290,36 @@ pub enum ModelError {
         /// Size of the moment left unbalanced (N m).
         moment: f64,
     },
+    /// A robot composed of no arm ([`crate::Robot::compose`]).
+    #[error("a composed robot needs at least one arm")]
+    NoArms,
+    /// Two arms of a composed robot with one name prefix.
+    #[error(
+        "arms {first} and {second} both have the prefix '{prefix}'; give each arm its own \
+         prefix, so that their link and joint names stay apart"
+    )]
+    DuplicatePrefix {
+        /// The prefix.
+        prefix: String,
+        /// The first arm with it (index in the list of arms).
+        first: usize,
+        /// The second.
+        second: usize,
+    },
+    /// An arm of a composed robot that cannot be built: its URDF, its end
+    /// effector, its locks or its mount.
+    #[error("arm {index} (prefix '{prefix}'): {error}")]
+    Arm {
+        /// The arm's index in the list of arms.
+        index: usize,
+        /// Its prefix.
+        prefix: String,
+        /// What is wrong with it, in the names of its own URDF.
+        error: Box<ModelError>,
+    },
+    /// A composed tree that cannot be written as URDF text.
+    #[error("cannot write the composed URDF: {0}")]
+    UrdfWrite(String),
     /// A matrix that must be invertible is not (numerically).
     #[error("{what} is singular or not positive definite")]
     Singular {

@@ -3,9 +3,10 @@
 //! A robot is read from URDF into a kinematic tree of moving joints on one
 //! fixed base, one chain per end effector, the joints it does not move locked
 //! ([`Robot::from_urdf_with`]); the paper's Scout (two 3-DOF arms, Tables I-III)
-//! is embedded ([`Robot::scout`]). For the state `x = [q; q_dot]` (eq 54, `q`
-//! ordered chain by chain, for the Scout right arm then left arm as eq 53) it
-//! computes every quantity of eq (39)
+//! is embedded ([`Robot::scout`]); a robot of several arms, each from its
+//! maker's single-arm URDF on a mount pose, is composed by [`Robot::compose`].
+//! For the state `x = [q; q_dot]` (eq 54, `q` ordered chain by chain, for the
+//! Scout right arm then left arm as eq 53) it computes every quantity of eq (39)
 //!
 //! `M(q) q_ddot + C(q, q_dot) q_dot + G(q) + b(q_dot) = u + J^T(q) f_e`
 //!
@@ -37,6 +38,7 @@
 #![allow(non_snake_case)]
 
 pub mod actuator;
+pub mod compose;
 mod coriolis;
 mod crba;
 mod data;
@@ -59,6 +61,7 @@ mod urdf;
 pub mod xml_limits;
 
 pub use actuator::Actuator;
+pub use compose::{ArmSpec, ComposedRobot, BASE_LINK};
 pub use data::Data;
 pub use error::ModelError;
 pub use friction::Friction;

@@ -145,7 +145,7 @@ impl Robot {
 }
 
 /// Parses URDF text within the bounds of [`crate::xml_limits`].
-fn parse(urdf: &str) -> Result<urdf_rs::Robot, ModelError> {
+pub(crate) fn parse(urdf: &str) -> Result<urdf_rs::Robot, ModelError> {
     crate::xml_limits::check(urdf)?;
     urdf_rs::read_from_string(urdf).map_err(|e| ModelError::UrdfParse(e.to_string()))
 }
@@ -615,7 +615,8 @@ fn lock_joints(
     Ok((locked, moving))
 }
 
-fn build(robot: &urdf_rs::Robot, options: &UrdfOptions) -> Result<Robot, ModelError> {
+/// The model of a parsed URDF.
+pub(crate) fn build(robot: &urdf_rs::Robot, options: &UrdfOptions) -> Result<Robot, ModelError> {
     let t = tree(robot)?;
 
     // Which links end the chains.

@@ -1,55 +1,34 @@
 //! Real robots for the layout tests and benches: two Franka Panda arms side by side
 //! (the Panda URDF of `example-robot-data`, committed in scout-dyn's test
-//! data with its licence, twice under a common world link) and TIAGo dual,
+//! data with its licence, composed twice on a common world link) and TIAGo dual,
 //! whose arms share the torso lift joint.
 
-use scout_dyn::Robot;
+use scout_dyn::{ArmSpec, Robot};
 
 fn data_dir() -> std::path::PathBuf {
     std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../scout-dyn/tests/data/example-robot-data")
 }
 
-/// The Panda's body (links, joints) with every name prefixed by `prefix`.
-///
-/// # Panics
-/// When the committed Panda URDF cannot be read.
-fn prefixed_panda(prefix: &str) -> String {
-    let text = std::fs::read_to_string(data_dir().join("panda.urdf")).expect("panda.urdf");
-    let start = text.find('>').map(|i| i + 1).expect("robot tag");
-    let body_start = text[start..].find("<link").expect("first link") + start;
-    let end = text.rfind("</robot>").expect("closing robot tag");
-    text[body_start..end]
-        .replace("name=\"panda_", &format!("name=\"{prefix}panda_"))
-        .replace("link=\"panda_", &format!("link=\"{prefix}panda_"))
-        .replace("joint=\"panda_", &format!("joint=\"{prefix}panda_"))
-}
-
 /// Two Pandas on a common world link, 1 m apart along y, hands as end
-/// effectors (fingers locked): 14 joints, two independent 7-joint arms.
+/// effectors (fingers locked): 14 joints, two independent 7-joint arms,
+/// composed of the single-arm URDF ([`Robot::compose`]).
 ///
 /// # Panics
 /// When the committed Panda URDF cannot be read or loaded.
 pub fn two_pandas() -> Robot {
-    let urdf = format!(
-        r#"<?xml version="1.0"?>
-<robot name="two_pandas">
-  <link name="world"/>
-  <joint name="left_mount" type="fixed">
-    <parent link="world"/><child link="l_panda_link0"/>
-    <origin xyz="0 0.5 0" rpy="0 0 0"/>
-  </joint>
-  <joint name="right_mount" type="fixed">
-    <parent link="world"/><child link="r_panda_link0"/>
-    <origin xyz="0 -0.5 0" rpy="0 0 0"/>
-  </joint>
-  {}
-  {}
-</robot>"#,
-        prefixed_panda("l_"),
-        prefixed_panda("r_")
-    );
-    Robot::from_urdf_str(&urdf, &["l_panda_hand", "r_panda_hand"]).expect("two Pandas")
+    let panda = std::fs::read_to_string(data_dir().join("panda.urdf")).expect("panda.urdf");
+    let arm = |prefix, y| ArmSpec {
+        urdf: &panda,
+        prefix,
+        xyz: [0.0, y, 0.0],
+        rpy: [0.0; 3],
+        end_effector: "panda_hand",
+        locked: &[],
+    };
+    Robot::compose("two_pandas", &[arm("l_", 0.5), arm("r_", -0.5)])
+        .expect("two Pandas")
+        .robot
 }
 
 /// A Panda posture away from the joint limits and singularities (rad).

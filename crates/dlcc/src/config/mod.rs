@@ -16,21 +16,23 @@
 //! | `range.rs` | the ranges a key may take, each with the text that states it |
 //! | `validate.rs` | [`Config::validate`]: the ranges, the relations between keys, the work a run may ask for |
 //! | `template.rs` | [`Config::to_toml_string`], the commented file |
-//! | `build.rs` | the robot, the path and the payload a configuration describes |
+//! | `robot.rs` | the robot a configuration describes (the Scout, a URDF, composed arms) |
+//! | `build.rs` | the path and the payload a configuration describes |
 //!
 //! Controller settings are kept as plain data here; the simulation maps them
 //! onto `osmc::Settings`.
 
 mod build;
-pub use build::parse_lock;
 pub mod range;
+mod robot;
+pub use robot::parse_lock;
 pub mod schema;
 mod template;
 mod types;
 mod validate;
 
 pub use types::{
-    Attachment, BoundsConfig, Config, ControlTiming, ControllerChoice, ControllerConfig,
+    ArmConfig, Attachment, BoundsConfig, Config, ControlTiming, ControllerChoice, ControllerConfig,
     DesignChoice, Distribution, DlccConfig, ElbowBranch, GainChoice, HorizonChoice, LimitReport,
     LineConfig, OutputConfig, PathConfig, PathKind, PayloadConfig, RobotConfig, SdreBaselineChoice,
     SimulationConfig, StartFrame, SwitchingChoice, TorqueCriterion, TrialRecording,
@@ -64,7 +66,8 @@ impl Config {
     }
 
     /// Reads, parses and validates a configuration file; every error names
-    /// the file.
+    /// the file. Relative URDF paths of `[robot]` are taken from the file's
+    /// directory.
     pub fn load(path: impl AsRef<std::path::Path>) -> Result<Config> {
         let p = path.as_ref().display().to_string();
         let text =
@@ -74,7 +77,11 @@ impl Config {
                     reason,
                 }
             })?;
-        Self::parse(&text, &p)
+        let mut c = Self::parse(&text, &p)?;
+        if let Some(dir) = path.as_ref().parent() {
+            c.robot.resolve_paths(dir);
+        }
+        Ok(c)
     }
 
     fn parse(text: &str, path: &str) -> Result<Config> {

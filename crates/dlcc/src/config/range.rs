@@ -238,25 +238,69 @@ impl Range<Vec<f64>> for List {
 
 /// Exactly `len` names.
 pub struct Names {
-    /// The number of names.
-    pub len: usize,
-    /// What they name, e.g. "link names (right, left)".
+    /// The fewest names.
+    pub min: usize,
+    /// What they name, e.g. "link names, one per arm".
     pub what: &'static str,
 }
 
 impl Requirement for Names {
     fn requirement(&self) -> String {
-        format!("{} {}", self.len, self.what)
+        format!("at least {} {}", self.min, self.what)
     }
 }
 
 impl Range<Vec<String>> for Names {
     fn check(&self, key: &str, v: &Vec<String>) -> Result<()> {
-        if v.len() == self.len {
+        if v.len() >= self.min {
             Ok(())
         } else {
             Err(invalid(key, self.requirement(), format!("{v:?}")))
         }
+    }
+}
+
+/// `[[robot.arms]]` tables: each prefix used once, mount poses finite, locks
+/// in the form of [`super::parse_lock`]. The error names the arm's key, e.g.
+/// `robot.arms[1].prefix`.
+pub struct Arms;
+
+impl Requirement for Arms {
+    fn requirement(&self) -> String {
+        "arm tables with distinct prefixes, finite xyz and rpy, and locks JOINT or \
+         JOINT=POSITION"
+            .into()
+    }
+}
+
+impl Range<Vec<super::ArmConfig>> for Arms {
+    fn check(&self, key: &str, arms: &Vec<super::ArmConfig>) -> Result<()> {
+        for (i, arm) in arms.iter().enumerate() {
+            let field = |name: &str| format!("{key}[{i}].{name}");
+            if let Some(first) = arms[..i].iter().position(|a| a.prefix == arm.prefix) {
+                return Err(invalid(
+                    field("prefix"),
+                    format!("distinct from {key}[{first}].prefix"),
+                    format!("{:?}", arm.prefix),
+                ));
+            }
+            for (name, v) in [("xyz", arm.xyz), ("rpy", arm.rpy)] {
+                if !v.iter().all(|x| x.is_finite()) {
+                    return Err(invalid(field(name), "finite", format!("{v:?}")));
+                }
+            }
+            for (name, v) in [("urdf", &arm.urdf), ("end_effector", &arm.end_effector)] {
+                if v.trim().is_empty() {
+                    return Err(invalid(field(name), "not empty", format!("{v:?}")));
+                }
+            }
+            for lock in &arm.lock {
+                super::parse_lock(lock).map_err(|requirement| {
+                    invalid(field("lock"), requirement, format!("{lock:?}"))
+                })?;
+            }
+        }
+        Ok(())
     }
 }
 
@@ -341,12 +385,13 @@ mod tests {
         assert!(refusal(&six, &vec![1.0, 1.0, 1.0, 1.0, 1.0, 0.0])
             .starts_with("k must be a list of numbers > 0 (got "));
         let names = Names {
-            len: 2,
+            min: 1,
             what: "names",
         };
+        assert!(names.check("k", &vec!["a".to_string()]).is_ok());
         assert_eq!(
-            refusal(&names, &vec!["a".to_string()]),
-            "k must be 2 names (got [\"a\"])"
+            refusal(&names, &Vec::new()),
+            "k must be at least 1 names (got [])"
         );
         let rod = [[0.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
         assert!(RigidBodyInertia.check("k", &rod).is_ok());

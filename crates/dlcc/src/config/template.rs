@@ -343,7 +343,11 @@ mod tests {
                 let n = number_after("a list of ") as usize;
                 format!("{:?}", vec![1.0; n - 1])
             }
-            r if r.contains(" link names") => "[\"r_ee\"]".into(),
+            r if r.starts_with("at least 1 ") => "[]".into(),
+            r if r.starts_with("arm tables with distinct prefixes") => {
+                let arm = "{ urdf = \"a.urdf\", prefix = \"a\", end_effector = \"e\" }";
+                format!("[{arm}, {arm}]")
+            }
             r if r.starts_with("a rigid body's inertia") => {
                 "[[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 3.0]]".into()
             }
@@ -397,7 +401,9 @@ mod tests {
                         .iter()
                         .any(|s| msg.contains(&format!("{key} must be {s}"))
                             || s.starts_with("a list of ")
-                                && msg.contains(&format!("{key} must be a list of"))),
+                                && msg.contains(&format!("{key} must be a list of"))
+                            || s.starts_with("arm tables ")
+                                && msg.contains(&format!("{key}[1].prefix must be"))),
                     "{key} = {value}: '{msg}' is none of {stated:?}"
                 );
                 checked += 1;

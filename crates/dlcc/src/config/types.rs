@@ -8,8 +8,8 @@
 use scout_dyn::SCOUT_END_EFFECTORS;
 
 use super::range::{
-    AtMost, Between, Each, Finite, Fraction, List, Names, NonNegative, Positive, RigidBodyInertia,
-    WholeFraction,
+    Arms, AtMost, Between, Each, Finite, Fraction, List, Names, NonNegative, Positive,
+    RigidBodyInertia, WholeFraction,
 };
 use super::schema::section;
 use crate::path::TimeSplit;
@@ -40,24 +40,62 @@ section! {
 }
 
 section! {
-    /// `[robot]`: the robot model.
+    /// `[robot]`: the robot model: the embedded Scout, one URDF (`urdf`,
+    /// `end_effectors`, `lock`), or arms from their makers' single-arm URDFs
+    /// on a common world link (`arms`).
     pub struct RobotConfig {
-        /// A URDF file to use instead of the embedded Scout (relative paths are
-        /// taken from the working directory). Unset: the embedded Scout of
-        /// Tables I-III with the friction of `docs/scenario.md`.
+        /// A URDF file to use instead of the embedded Scout (a relative path
+        /// is taken from the directory of the configuration file; for a
+        /// configuration given as text, from the working directory). Unset:
+        /// the embedded Scout of Tables I-III with the friction of
+        /// `docs/scenario.md`.
         #[serde(skip_serializing_if = "Option::is_none")]
         urdf: Option<String> = None;
-        /// End-effector links, right arm then left arm (eq 53); the default is
-        /// the Scout's.
+        /// End-effector links, one arm each, in the order of `q` (for the
+        /// Scout right arm then left arm, eq 53); the default is the Scout's.
         end_effectors: Vec<String> = SCOUT_END_EFFECTORS.iter().map(|s| s.to_string()).collect(),
-            range Names { len: 2, what: "link names (right, left)" };
+            range Names { min: 1, what: "link names, one per arm" };
         /// Joints held fixed and merged into their parent link, as `cooparm
         /// info --lock`: `"joint"` holds it at 0 clamped into its limits,
         /// `"joint=position"` at that position (rad or m). Joints on no chain
         /// to an end effector are held fixed anyway (docs/robots.md).
         lock: Vec<String> = Vec::new();
+        /// Arms from single-arm URDFs, one `[[robot.arms]]` table each, in
+        /// the order of `q`; instead of `urdf`, `end_effectors` and `lock`.
+        /// Keys of a table: `urdf` (the arm's URDF file; a relative path is
+        /// taken from the directory of the configuration file), `prefix`
+        /// (put before each of the arm's link and joint names, unique among
+        /// the arms, e.g. "left_"), `end_effector` (a link of the arm's
+        /// URDF), `xyz` and `rpy` (where the arm's root link is mounted in
+        /// the world frame: m, and roll, pitch, yaw in rad as a URDF origin;
+        /// 0 when left out) and `lock` (joints of the arm's URDF held fixed,
+        /// as `lock` above; none when left out).
+        arms: Vec<ArmConfig> = Vec::new(), range Arms;
     }
 }
+
+/// One `[[robot.arms]]` table (see `RobotConfig::arms`).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ArmConfig {
+    /// The arm's URDF file.
+    pub urdf: String,
+    /// Put before each of the arm's link, joint and material names.
+    pub prefix: String,
+    /// The arm's end-effector link, as its URDF names it.
+    pub end_effector: String,
+    /// Mount position of the arm's root link in the world frame (m).
+    #[serde(default, deserialize_with = "fixed_len::vector")]
+    pub xyz: [f64; 3],
+    /// Mount orientation: roll, pitch, yaw (rad), as a URDF origin.
+    #[serde(default, deserialize_with = "fixed_len::vector")]
+    pub rpy: [f64; 3],
+    /// Joints of the arm's URDF held fixed, as `[robot] lock`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub lock: Vec<String>,
+}
+
+impl super::schema::KeyType for Vec<ArmConfig> {}
 
 named_enum! {
     /// Which path the payload follows.

@@ -78,6 +78,7 @@ impl Config {
     /// Checks every value; the error names the first bad key.
     pub fn validate(&self) -> Result<()> {
         self.check_ranges("")?;
+        self.robot.check_arms_replace()?;
         self.check_path()?;
         for r in RELATIONS {
             if let Some(value) = (r.violated)(self) {
@@ -240,8 +241,8 @@ mod tests {
                 "path.waypoints.durations must be one duration per stroke",
             ),
             (
-                "[robot]\nend_effectors = [\"r_ee\"]\n",
-                "robot.end_effectors must be 2 link names",
+                "[robot]\nend_effectors = []\n",
+                "robot.end_effectors must be at least 1 link names",
             ),
             (
                 "[payload]\ninertia = [[1.0, 2.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]\n",
