@@ -79,8 +79,13 @@ fn two_composed_pandas_are_the_two_pandas_written_by_hand() {
             panda_arm(&panda, "r_", [0.0, -0.5, 0.0], [0.0; 3]),
         ],
     )
-    .expect("composed")
-    .robot;
+    .expect("composed");
+    // The written tree reads back as the same robot (mimic joints, limits,
+    // dynamics kept).
+    let back = Robot::from_urdf_str(&composed.urdf, &["l_panda_hand", "r_panda_hand"])
+        .expect("composed URDF reads back");
+    assert_eq!(back, composed.robot);
+    let composed = composed.robot;
     let by_text = two_pandas_by_text(&panda);
     assert_eq!(composed.joint_names(), by_text.joint_names());
     assert_eq!(composed.locked, by_text.locked);
