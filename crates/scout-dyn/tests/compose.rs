@@ -57,10 +57,10 @@ fn random_state(robot: &Robot, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
     let q = robot
         .bodies
         .iter()
-        .map(|b| rng.gen_range(b.lower.max(-3.1)..=b.upper.min(3.1)))
+        .map(|b| rng.random_range(b.lower.max(-3.1)..=b.upper.min(3.1)))
         .collect();
     let qd = (0..robot.dof())
-        .map(|_| rng.gen_range(-1.0..=1.0))
+        .map(|_| rng.random_range(-1.0..=1.0))
         .collect();
     (q, qd)
 }

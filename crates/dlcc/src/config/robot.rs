@@ -96,7 +96,7 @@ impl RobotConfig {
                         index,
                         "lock",
                         "joints of the arm's URDF that can be held fixed",
-                        &format!("{:?}", arm.lock),
+                        &arm.lock,
                         &error,
                     ),
                     _ => arm_error(
@@ -175,8 +175,14 @@ impl RobotConfig {
     }
 }
 
-/// An arm's key named with what was wrong.
-fn arm_error(index: usize, key: &str, requirement: &str, value: &str, e: &ModelError) -> DlccError {
+/// An arm's key named with its value and what was wrong.
+fn arm_error(
+    index: usize,
+    key: &str,
+    requirement: &str,
+    value: &dyn std::fmt::Debug,
+    e: &ModelError,
+) -> DlccError {
     invalid(
         format!("robot.arms[{index}].{key}"),
         requirement,
