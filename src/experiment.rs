@@ -64,7 +64,8 @@ pub fn open_recorder(
         .iter()
         .map(|s| s.to_string())
         .collect();
-    let mut rec = McapRecorder::create_with_inputs(path, names, inputs)?;
+    let mut rec = McapRecorder::create_with_inputs(path, names, inputs)?
+        .with_arm_labels(dlcc::mcap_out::arm_labels(&scenario.robot));
     for stale in rec.removed_stale() {
         eprintln!(
             "removed {}, the temporary file of a run that was killed",

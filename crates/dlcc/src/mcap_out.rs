@@ -10,10 +10,10 @@
 //! |---|---|---|
 //! | `joint_states` | `foxglove.JointStates` | measured q, q_dot and applied torque by URDF joint name, so the 3D panel animates the URDF |
 //! | `joints` | `cooparm.Joints` | q, q_dot, q_des, q_dot_des, q - q_des |
-//! | `end_effector` | `cooparm.EndEffectors` | per arm: position, desired position, error vector, E(t) of eq (59) |
+//! | `end_effector` | `cooparm.EndEffectors` | per arm (labelled by [`arm_labels`]: `right`, `left` on the Scout, the end-effector links on another robot): position, desired position, error vector, E(t) of eq (59) |
 //! | `torque` | `cooparm.Torques` | applied, unclipped, limits of eq (52) at the current speed, clipped flags |
 //! | `sliding_surface` | `cooparm.SlidingSurface` | s of eq (3) and its norm |
-//! | `load_share` | `cooparm.LoadShares` | per arm: share in percent and force (eqs 43-46); the internal force along the grippers' line |
+//! | `load_share` | `cooparm.LoadShares` | per arm: share in percent and force (eqs 43-46); the internal force along the line of two grippers |
 //! | `/dlcc/trials` | `cooparm.DlccTrial` | one message per DLCC trial |
 //! | `/robot_description` | `std_msgs/String` | the URDF once at t = 0 (Foxglove's URDF layer reads this topic) |
 //!
@@ -46,7 +46,24 @@ use crate::record::{internal_force_of, StepRecord, TrialRecord};
 /// The schema name Foxglove recognises for joint states.
 pub const JOINT_STATES_SCHEMA: &str = "foxglove.JointStates";
 
-const ARM_NAMES: [&str; ARMS] = ["right", "left"];
+/// The Scout's arm labels (its Foxglove layout, `docs/foxglove-layout.json`,
+/// plots `/end_effector.right.error_norm`).
+const SCOUT_ARM_LABELS: [&str; ARMS] = ["right", "left"];
+
+/// The labels of the per-arm fields of the `end_effector` and `load_share`
+/// channels for `robot`: `right`, `left` for the Scout, the end-effector
+/// link names for any other robot.
+pub fn arm_labels(robot: &scout_dyn::Robot) -> Vec<String> {
+    if robot.layout().is_scout() {
+        SCOUT_ARM_LABELS.iter().map(|s| s.to_string()).collect()
+    } else {
+        robot
+            .chains
+            .iter()
+            .map(|c| c.end_effector.clone())
+            .collect()
+    }
+}
 
 /// Writes one MCAP file; see the module docs.
 pub struct McapRecorder {
@@ -55,6 +72,7 @@ pub struct McapRecorder {
     out: Option<OutputFile>,
     target: PathBuf,
     joint_names: Vec<String>,
+    arm_labels: Vec<String>,
     channels: BTreeMap<String, u16>,
     schemas: BTreeMap<&'static str, u16>,
     sequence: u32,
@@ -123,11 +141,20 @@ impl McapRecorder {
             out: Some(out),
             target,
             joint_names,
+            arm_labels: SCOUT_ARM_LABELS.iter().map(|s| s.to_string()).collect(),
             channels: BTreeMap::new(),
             schemas: BTreeMap::new(),
             sequence: 0,
             messages: 0,
         })
+    }
+
+    /// Labels the per-arm fields of the `end_effector` and `load_share`
+    /// channels, one per end effector ([`arm_labels`] of the robot; the
+    /// Scout's `right`, `left` unless set). Set it before the first step.
+    pub fn with_arm_labels(mut self, labels: Vec<String>) -> McapRecorder {
+        self.arm_labels = labels;
+        self
     }
 
     /// The requested output file.
@@ -168,7 +195,8 @@ impl McapRecorder {
         let schema_id = match self.schemas.get(schema_name) {
             Some(id) => *id,
             None => {
-                let text = schema(schema_name).to_string();
+                let labels: Vec<&str> = self.arm_labels.iter().map(String::as_str).collect();
+                let text = schema_for(schema_name, &labels).to_string();
                 let id = self
                     .writer()?
                     .add_schema(schema_name, "jsonschema", text.as_bytes())
@@ -250,6 +278,31 @@ impl McapRecorder {
     /// Writes one step on every per-step channel under `prefix` (`""` or,
     /// e.g., `"/osmc"`; a trailing `/` is ignored).
     pub fn write_step(&mut self, prefix: &str, r: &StepRecord) -> Result<()> {
+        if r.arms.len() != self.arm_labels.len() {
+            return Err(crate::error::invalid(
+                "step record",
+                format!("one arm per label of the recording ({:?})", self.arm_labels),
+                r.arms.len(),
+            ));
+        }
+        let n = r.q.len();
+        let lengths = [
+            r.qd.len(),
+            r.q_des.len(),
+            r.qd_des.len(),
+            r.torque.len(),
+            r.torque_unclipped.len(),
+            r.torque_min.len(),
+            r.torque_max.len(),
+            r.s.len(),
+        ];
+        if lengths.iter().any(|&k| k != n) {
+            return Err(crate::error::invalid(
+                "step record",
+                format!("every joint vector of the length of q ({n})"),
+                format!("{lengths:?}"),
+            ));
+        }
         let prefix = prefix.trim_end_matches('/');
         let ns = nanos(r.t)?;
         let ts = stamp(ns);
@@ -291,10 +344,7 @@ impl McapRecorder {
         let mut shares = serde_json::Map::new();
         ee.insert("timestamp".into(), ts.clone());
         shares.insert("timestamp".into(), ts.clone());
-        for (i, a) in r.arms.iter().enumerate() {
-            let name = ARM_NAMES
-                .get(i)
-                .map_or_else(|| format!("arm{i}"), |n| n.to_string());
+        for (a, name) in r.arms.iter().zip(self.arm_labels.clone()) {
             ee.insert(
                 name.clone(),
                 json!({
@@ -501,9 +551,20 @@ fn object(title: &str, description: &str, properties: Value) -> Value {
     o
 }
 
-/// The JSON Schema of each channel.
+/// The JSON Schema of each channel, with the Scout's arm labels.
 pub fn schema(name: &str) -> Value {
+    schema_for(name, &SCOUT_ARM_LABELS)
+}
+
+/// The JSON Schema of each channel, the per-arm fields named `arms`.
+pub fn schema_for(name: &str, arms: &[&str]) -> Value {
     let ts = timestamp_schema();
+    let per_arm = |arm: &Value, mut rest: serde_json::Map<String, Value>| {
+        for a in arms {
+            rest.insert((*a).to_string(), arm.clone());
+        }
+        Value::Object(rest)
+    };
     match name {
         // Foxglove's well-known schema (foxglove-sdk schemas/jsonschema/JointStates.json).
         JOINT_STATES_SCHEMA => json!({
@@ -533,7 +594,7 @@ pub fn schema(name: &str) -> Value {
         }),
         "cooparm.Joints" => object(
             "cooparm.Joints",
-            "Measured and desired joint states, right arm then left arm (eq 53)",
+            "Measured and desired joint states in the robot's joint order (the Scout: right arm then left arm, eq 53)",
             json!({
                 "timestamp": ts,
                 "q": numbers("rad"),
@@ -553,15 +614,16 @@ pub fn schema(name: &str) -> Value {
                     "error_norm": number("E(t) of eq (59), m")
                 }),
             );
+            let mut rest = serde_json::Map::new();
+            rest.insert("timestamp".into(), ts);
+            rest.insert(
+                "max_error_norm".into(),
+                number("max of the arms' E(t), m"),
+            );
             object(
                 "cooparm.EndEffectors",
                 "End-effector tracking, eq (59)",
-                json!({
-                    "timestamp": ts,
-                    "right": arm,
-                    "left": arm,
-                    "max_error_norm": number("max of the arms' E(t), m")
-                }),
+                per_arm(&arm, rest),
             )
         }
         "cooparm.Torques" => object(
@@ -591,17 +653,18 @@ pub fn schema(name: &str) -> Value {
                     "force": vector3("force on the end effector, N")
                 }),
             );
+            let mut rest = serde_json::Map::new();
+            rest.insert("timestamp".into(), ts);
+            rest.insert(
+                "internal_force".into(),
+                number(
+                    "internal force of two grippers along the line from the first to the second (the Scout: right to left), N (> 0: the arms pull the payload apart); null for another number of grippers",
+                ),
+            );
             object(
                 "cooparm.LoadShares",
                 "Load distribution, eqs (43)-(46)",
-                json!({
-                    "timestamp": ts,
-                    "right": arm,
-                    "left": arm,
-                    "internal_force": number(
-                        "internal force along the line from the right to the left gripper, N (> 0: the arms pull the payload apart)"
-                    )
-                }),
+                per_arm(&arm, rest),
             )
         }
         "cooparm.DlccTrial" => {
@@ -726,6 +789,67 @@ mod tests {
         assert_eq!(counts["/torque"], 10);
         assert_eq!(counts["/dlcc/trials"], 1);
         assert_eq!(counts["/robot_description"], 1);
+        std::fs::remove_file(&path).ok();
+    }
+
+    /// Two Pandas: 14 joints named by the URDF on `foxglove.JointStates`,
+    /// the per-arm fields named by the end effectors in the messages and
+    /// in their schemas, no internal force for other than two grippers.
+    #[test]
+    fn a_robot_of_other_arms_names_its_channels() {
+        let path = dir().join("pandas.mcap");
+        let joints: Vec<String> = (0..14).map(|k| format!("p_joint{k}")).collect();
+        let labels = vec!["l_panda_hand".to_string(), "r_panda_hand".to_string()];
+        let mut rec = McapRecorder::create(&path, joints)
+            .expect("create")
+            .with_arm_labels(labels.clone());
+        let mut r = StepRecord::zeros(14, 2);
+        r.q[13] = 0.25;
+        r.arms[1].error_norm = 0.004;
+        rec.write_step("/osmc", &r).expect("step");
+        // A record of three arms does not fit two labels.
+        let e = rec
+            .write_step("/osmc", &StepRecord::zeros(14, 3))
+            .expect_err("three arms");
+        assert!(e.to_string().contains("l_panda_hand"), "{e}");
+        rec.finish().expect("finish");
+        let bytes = std::fs::read(&path).expect("read");
+        let mut seen = 0;
+        for m in mcap::MessageStream::new(&bytes).expect("stream") {
+            let m = m.expect("message");
+            let v: Value = serde_json::from_slice(&m.data).expect("json");
+            let schema: Value =
+                serde_json::from_slice(&m.channel.schema.as_ref().expect("schema").data)
+                    .expect("schema json");
+            match m.channel.topic.as_str() {
+                "/osmc/joint_states" => {
+                    assert_eq!(v["joints"].as_array().expect("joints").len(), 14);
+                    assert_eq!(v["joints"][13]["name"], "p_joint13");
+                    assert_eq!(v["joints"][13]["position"], 0.25);
+                    seen += 1;
+                }
+                "/osmc/end_effector" => {
+                    assert_eq!(v["r_panda_hand"]["error_norm"], 0.004);
+                    assert!(v.get("right").is_none());
+                    assert!(schema["properties"]["l_panda_hand"].is_object());
+                    assert!(schema["properties"].get("right").is_none());
+                    seen += 1;
+                }
+                "/osmc/load_share" => {
+                    assert!(v["l_panda_hand"]["percent"].is_number());
+                    assert!(schema["properties"]["r_panda_hand"].is_object());
+                    seen += 1;
+                }
+                _ => {}
+            }
+        }
+        assert_eq!(seen, 3);
+        assert_eq!(
+            arm_labels(&scout_dyn::Robot::scout()),
+            vec!["right".to_string(), "left".to_string()]
+        );
+        let three = StepRecord::zeros(3, 3);
+        assert_eq!(internal_force_of(&three.arms), None);
         std::fs::remove_file(&path).ok();
     }
 
