@@ -10,6 +10,7 @@
 //! | module | job |
 //! |---|---|
 //! | [`path`] | task-space paths of the payload (Z path, line, waypoints) with a quintic time law, and the joint references `x_des` by closed-form IK |
+//! | [`resolved_rate`] | the joint references of any robot along a path: IK start posture, resolved-rate motion, quintic Hermite interpolation |
 //! | [`config`] | the TOML configuration with every default visible, validated at the door; its commented template generated from the same definitions |
 //! | [`names`] | enumerations chosen by name (`named_enum!`): one parsing rule and error for the file, the CLI and Python |
 //! | [`rope`] | a payload hanging on two ropes from the grippers: its own states, tension-only rope forces |
@@ -39,6 +40,7 @@ pub mod path;
 pub mod perturbed_plant;
 pub mod physical_limit;
 pub mod record;
+pub mod resolved_rate;
 pub mod rope;
 pub mod scenario;
 pub mod search;
@@ -54,3 +56,4 @@ pub use path::{
     ZPath,
 };
 pub use record::{internal_force, ArmRecord, StepRecord, TrialRecord};
+pub use resolved_rate::{DynJointReference, DynPathSurvey, ResolvedRateSettings};

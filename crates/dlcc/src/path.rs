@@ -21,7 +21,7 @@
 //! so a path that cannot be followed is an error before any simulation runs.
 
 use nalgebra::{Matrix3, SMatrix, Vector3, Vector6};
-use osmc::{Joints, Reference, ARMS, DOF};
+use osmc::{DynReference, Joints, Reference, ARMS, DOF};
 use scout_dyn::{Data, Elbow, ModelError, Robot};
 
 use crate::error::{invalid, DlccError, Result};
@@ -224,6 +224,22 @@ impl Path {
             t0 += d;
         }
         Ok(Path { strokes })
+    }
+
+    /// The same path moved by `offset` (m): every point shifted, the times
+    /// kept.
+    pub fn translated(&self, offset: &Vector3<f64>) -> Path {
+        Path {
+            strokes: self
+                .strokes
+                .iter()
+                .map(|s| Stroke {
+                    start: s.start + offset,
+                    end: s.end + offset,
+                    ..*s
+                })
+                .collect(),
+        }
     }
 
     /// Total duration (s).
@@ -514,6 +530,27 @@ impl JointReference {
     /// the model workspace.
     pub fn at_with(&self, t: f64, data: &mut Data) -> Result<Reference> {
         self.evaluate(t, data).map(|(r, _)| r)
+    }
+
+    /// The reference at time `t` in the dynamic-size form of any robot
+    /// ([`crate::DynJointReference::at_into`]), into `out` (made by
+    /// `DynReference::zeros(6)`): the values of [`JointReference::at_with`].
+    pub fn at_into(&self, t: f64, data: &mut Data, out: &mut DynReference) -> Result<()> {
+        if out.q.len() != DOF || out.qd.len() != DOF || out.qdd.len() != DOF {
+            return Err(invalid(
+                "reference buffer",
+                format!("vectors of length {DOF} (DynReference::zeros({DOF}))"),
+                format!("{}, {}, {}", out.q.len(), out.qd.len(), out.qdd.len()),
+            ));
+        }
+        let r = self.at_with(t, data)?;
+        out.q.copy_from(&r.q);
+        out.qd.copy_from(&r.qd);
+        out.qdd.copy_from(&r.qdd);
+        out.object_position = r.object_position;
+        out.object_acceleration = r.object_acceleration;
+        out.grip_forces = r.grip_forces;
+        Ok(())
     }
 
     /// The reference and the smallest singular value of each arm's position

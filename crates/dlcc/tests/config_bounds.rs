@@ -33,13 +33,13 @@ fn lists_of_the_wrong_length_are_errors_naming_the_key() {
         ),
         (
             "[path]\ngrip_offsets = [[0, -0.15, 0], [0, 0.15, 0], [1, 1, 1]]\n",
-            "grip_offsets",
-            "2 rows of 3 numbers, found 3 rows",
+            "path.grip_offsets",
+            "one offset per end effector (2 in robot.end_effectors) (got 3 offsets)",
         ),
         (
             "[path]\ngrip_offsets = [[0, -0.15, 0, 7], [0, 0.15, 0]]\n",
             "grip_offsets",
-            "row 0 to be a list of exactly 3 numbers, found 4",
+            "point 0 to be a list of exactly 3 numbers, found 4",
         ),
         (
             "[payload]\ninertia = [[0, 0, 0], [0, 0, 0], [0, 0, 0], [0, 0, 0]]\n",

@@ -274,6 +274,39 @@ pub enum ModelError {
         /// Final position error.
         residual: f64,
     },
+    /// The numerical inverse kinematics found no posture that puts every end
+    /// effector at its target, with or without the joint limits.
+    #[error(
+        "end effector '{end_effector}' cannot reach its target: the closest posture found \
+         leaves it {residual:.6} m away ({iterations} iterations); move the target closer \
+         to the arm's base or start from another posture"
+    )]
+    IkTargetUnreachable {
+        /// The end effector farthest from its target.
+        end_effector: String,
+        /// Its distance from the target at the closest posture found (m).
+        residual: f64,
+        /// Iterations spent.
+        iterations: usize,
+    },
+    /// The numerical inverse kinematics reached the targets only at a
+    /// (nearly) singular posture, where the end effector cannot move in
+    /// some direction.
+    #[error(
+        "end effector '{end_effector}' reaches its target only at a (nearly) singular \
+         posture: smallest singular value of its position Jacobian {sigma_min:.3e} m/rad \
+         < {threshold:.3e} m/rad; move the target away from the arm's reach limit and from \
+         its joint axes"
+    )]
+    IkSingular {
+        /// The end effector (names joined with `+` when only their stacked
+        /// Jacobian is singular).
+        end_effector: String,
+        /// Smallest singular value found (m/rad).
+        sigma_min: f64,
+        /// The threshold in force (m/rad).
+        threshold: f64,
+    },
     /// One gripper asked to balance a moment about a point other than its
     /// own: a single point contact transmits a force only.
     #[error(

@@ -1,6 +1,6 @@
 //! End-effector kinematics: pose, geometric Jacobian, `J_dot q_dot`.
 
-use nalgebra::{Dim, Matrix, StorageMut, Vector3, Vector6};
+use nalgebra::{DMatrix, Dim, Matrix, StorageMut, Vector3, Vector6};
 
 use crate::data::{check_len, Data};
 use crate::error::ModelError;
@@ -73,6 +73,36 @@ impl Robot {
         *out = Vector6::new(
             p_ddot[0], p_ddot[1], p_ddot[2], alpha[0], alpha[1], alpha[2],
         );
+        Ok(())
+    }
+
+    /// Position Jacobians of all end effectors stacked (`3 m x n` for `m`
+    /// end effectors: rows `3 i .. 3 i + 3` are the linear rows of
+    /// [`Robot::jacobian_into`] for end effector `i`), at the state of the
+    /// last [`Robot::update`]. A joint shared by two chains (a torso) has a
+    /// non-zero column in both row blocks.
+    pub fn stacked_position_jacobian_into(
+        &self,
+        data: &Data,
+        out: &mut DMatrix<f64>,
+    ) -> Result<(), ModelError> {
+        check_len("stacked Jacobian rows", out.nrows(), 3 * self.chains.len())?;
+        check_len("stacked Jacobian columns", out.ncols(), self.dof())?;
+        check_len("data", data.bodies.len(), self.dof())?;
+        out.fill(0.0);
+        for (i, chain) in self.chains.iter().enumerate() {
+            let p = data.bodies[chain.body()]
+                .pose
+                .compose(&chain.tip)
+                .translation;
+            for &j in &chain.joints {
+                let s = &data.bodies[j].s;
+                let v = linear(s) + angular(s).cross(&p);
+                for r in 0..3 {
+                    out[(3 * i + r, j)] = v[r];
+                }
+            }
+        }
         Ok(())
     }
 }

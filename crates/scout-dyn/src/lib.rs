@@ -22,7 +22,7 @@
 //! | friction `b` (eq 41, with `abs(q_dot)` in the exponent) | [`Friction`] | |
 //! | actuator envelope (eq 52, Table II) | [`Actuator`], [`Robot::clip_torques`] | |
 //! | SDC matrices `A(x)`, `B(x)` (eqs 48-50, 55) | [`Robot::sdc_into`] | |
-//! | inverse kinematics | [`Robot::inverse_kinematics`] | closed form / damped least squares |
+//! | inverse kinematics | [`Robot::inverse_kinematics`], [`Robot::inverse_kinematics_all`] | closed form / damped least squares; all end effectors at once, toward a rest posture |
 //! | payload wrench (eq 40), optimal load distribution (eqs 43-46) | [`Payload`], [`LoadDistribution`] | Lagrange multipliers |
 //!
 //! All algorithms run in world coordinates with Featherstone's spatial vectors
@@ -45,6 +45,7 @@ mod eval;
 mod forward_dynamics;
 pub mod friction;
 pub mod ik;
+pub mod ik_numeric;
 mod jacobian;
 pub mod layout;
 pub mod load_distribution;
@@ -63,6 +64,7 @@ pub use data::Data;
 pub use error::ModelError;
 pub use friction::Friction;
 pub use ik::{Elbow, IkMethod, IkSolution};
+pub use ik_numeric::{smallest_singular_value, IkSettings};
 pub use layout::{ArmLayout, Layout};
 pub use load_distribution::{
     centre_on_grip_line, equal_shares, grip_centre, Balance, LoadDistribution, LoadSplit, Payload,

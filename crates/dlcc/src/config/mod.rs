@@ -22,7 +22,7 @@
 //! onto `osmc::Settings`.
 
 mod build;
-pub use build::parse_lock;
+pub use build::{parse_lock, Task};
 pub mod range;
 pub mod schema;
 mod template;

@@ -176,6 +176,27 @@ impl<const R: usize, const C: usize> Range<[[f64; C]; R]> for Finite {
     }
 }
 
+impl<const N: usize> Range<Vec<[f64; N]>> for Finite {
+    fn check(&self, key: &str, rows: &Vec<[f64; N]>) -> Result<()> {
+        if rows.iter().flatten().all(|x| x.is_finite()) {
+            Ok(())
+        } else {
+            Err(invalid(key, self.requirement(), format!("{rows:?}")))
+        }
+    }
+}
+
+impl Range<Option<Vec<f64>>> for Finite {
+    fn check(&self, key: &str, v: &Option<Vec<f64>>) -> Result<()> {
+        match v {
+            Some(list) if !list.iter().all(|x| x.is_finite()) => {
+                Err(invalid(key, self.requirement(), format!("{list:?}")))
+            }
+            _ => Ok(()),
+        }
+    }
+}
+
 /// A bound on each number of a list.
 #[derive(Clone, Copy)]
 pub enum Each {

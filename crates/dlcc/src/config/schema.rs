@@ -66,6 +66,7 @@ plain_key_types!(
     String,
     Option<f64>,
     Option<String>,
+    Option<Vec<f64>>,
     Vec<f64>,
     Vec<String>,
     Vec<[f64; 3]>,

@@ -144,6 +144,8 @@ mod tests {
         c.robot.urdf = Some("robots/a \"quoted\" name.urdf".into());
         c.robot.lock = vec!["head_pan".into(), "head_tilt=0.25".into()];
         c.controller.final_time = Some(5.0);
+        c.path.start = Some(vec![0.1, -0.3, -1.4, -0.1, -0.3, -1.4]);
+        c.path.rest = Some(vec![0.0, -0.4, -1.2, 0.0, -0.4, -1.2]);
         c
     }
 
@@ -331,7 +333,8 @@ mod tests {
         match requirement {
             "> 0" => "0.0".into(),
             ">= 0" => "-1.0".into(),
-            "finite" => with_first_number_nan(default.expect("a default")),
+            // An unset list: a list of one NaN.
+            "finite" => default.map_or_else(|| "[nan]".into(), with_first_number_nan),
             r if r.starts_with("<= ") && r.contains(" = ") => {
                 format!("{:?}", 2.0 * number_after(" = "))
             }

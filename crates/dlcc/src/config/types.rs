@@ -110,11 +110,29 @@ section! {
         /// limits at the paper's start point (`docs/scenario.md`).
         elbow: ElbowBranch = ElbowBranch::Down;
         /// Where each end effector holds the payload relative to its centre
-        /// (world axes, m), right then left. By default the left gripper is
+        /// (world axes, m), one offset per end effector in the order of
+        /// `robot.end_effectors`. By default the Scout's: the left gripper is
         /// the mirror image of the right one across the robot's y = 0 plane
-        /// (`docs/scenario.md`, "The Z path").
-        #[serde(deserialize_with = "fixed_len::rows")]
-        grip_offsets: [[f64; 3]; 2] = [[0.0, -0.15, 0.0], [0.0, 0.15, 0.0]], range Finite;
+        /// (`docs/scenario.md`, "The Z path"). An empty list takes them from
+        /// `start`: each end effector where it is in that posture, the
+        /// payload centre at their mean.
+        #[serde(deserialize_with = "fixed_len::points")]
+        grip_offsets: Vec<[f64; 3]> = vec![[0.0, -0.15, 0.0], [0.0, 0.15, 0.0]], range Finite;
+        /// The robot's posture at t = 0 (rad or m, one value per joint in the
+        /// order `cooparm info` lists them). Set, the payload starts at the
+        /// grip centre of this posture (the mean of its end-effector
+        /// positions) and the path, keeping its shape, is moved to start
+        /// there: its points are offsets from that centre. Unset, the path is
+        /// where its section puts it (the Scout's absolute Z path).
+        #[serde(skip_serializing_if = "Option::is_none")]
+        start: Option<Vec<f64>> = None, range Finite;
+        /// The posture the inverse kinematics of the start searches from and
+        /// the spare joints of a redundant robot are drawn toward along the
+        /// path (rad or m, one value per joint). Unset: `start`, or without
+        /// it the middle of each joint's range. The Scout's closed-form
+        /// inverse kinematics does not use it.
+        #[serde(skip_serializing_if = "Option::is_none")]
+        rest: Option<Vec<f64>> = None, range Finite;
     }
     sections {
         /// `[path.z]`.

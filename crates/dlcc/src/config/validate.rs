@@ -90,6 +90,21 @@ impl Config {
     /// The geometry of the chosen path (directions, counts), by building it.
     fn check_path(&self) -> Result<()> {
         let p = &self.path;
+        let m = self.robot.end_effectors.len();
+        if p.grip_offsets.is_empty() && p.start.is_none() {
+            return Err(invalid(
+                "path.grip_offsets",
+                format!("one offset per end effector ({m} in robot.end_effectors), or empty with path.start set"),
+                "[]",
+            ));
+        }
+        if !p.grip_offsets.is_empty() && p.grip_offsets.len() != m {
+            return Err(invalid(
+                "path.grip_offsets",
+                format!("one offset per end effector ({m} in robot.end_effectors)"),
+                format!("{} offsets", p.grip_offsets.len()),
+            ));
+        }
         match p.kind {
             PathKind::Waypoints => {
                 let pts: Vec<Vector3<f64>> = p
