@@ -153,7 +153,29 @@ impl DynJointReference {
         rest: &[f64],
         settings: &ResolvedRateSettings,
     ) -> Result<Self> {
+        Self::with_start(robot, path, grips, rest, rest, settings)
+    }
+
+    /// As [`DynJointReference::new`], with the start posture found by the
+    /// inverse kinematics nearest `start` (exactly `start` when it puts the
+    /// end effectors at `path(0) + grips[i]`) and the null-space pull along
+    /// the path toward `rest`.
+    pub fn with_start(
+        robot: &Robot,
+        path: &Path,
+        grips: &[Vector3<f64>],
+        start: &[f64],
+        rest: &[f64],
+        settings: &ResolvedRateSettings,
+    ) -> Result<Self> {
         let n = robot.dof();
+        if start.len() != n || !start.iter().all(|x| x.is_finite()) {
+            return Err(invalid(
+                "start posture",
+                format!("{n} finite values, one per joint"),
+                format!("{start:?}"),
+            ));
+        }
         let m = robot.chains.len();
         if grips.len() != m {
             return Err(invalid(
@@ -233,16 +255,16 @@ impl DynJointReference {
                 .map(|s| path.sample(s.t0 + 0.5 * s.duration).v.norm())
                 .fold(0.0, f64::max),
         };
-        let q0 = me.start_posture()?;
+        let q0 = me.start_posture(start)?;
         me.integrate(q0, intervals)?;
         Ok(me)
     }
 
     /// The start posture: every end effector at its target at `t = 0`.
-    fn start_posture(&self) -> Result<Vec<f64>> {
+    fn start_posture(&self, start: &[f64]) -> Result<Vec<f64>> {
         let targets = self.targets(0.0);
         self.robot
-            .inverse_kinematics_all(&targets, &self.rest, &self.settings.ik)
+            .inverse_kinematics_all(&targets, start, &self.settings.ik)
             .map_err(|e| self.ik_error(e, &targets))
     }
 

@@ -158,6 +158,57 @@ fn two_pandas_follow_the_path_with_consistent_derivatives() {
     }
 }
 
+/// The part of `rest - q` that the end effectors' targets leave free: its
+/// projection on the null space of the stacked position Jacobian at `q`.
+fn null_space_pull(robot: &Robot, q: &[f64], rest: &[f64]) -> f64 {
+    let m = robot.chains.len();
+    let mut j = nalgebra::DMatrix::zeros(3 * m, robot.dof());
+    for i in 0..m {
+        j.rows_mut(3 * i, 3)
+            .copy_from(&robot.position_jacobian(q, i).expect("J"));
+    }
+    let z = DVector::from_column_slice(rest) - DVector::from_column_slice(q);
+    let svd = j.clone().svd(true, true);
+    (&z - svd.solve(&(&j * &z), 1e-12).expect("solve")).norm()
+}
+
+#[test]
+fn the_spare_joints_are_drawn_toward_the_rest_posture() {
+    // Start at the Pandas' reference posture (the rest posture of the IK),
+    // and draw the spare joints toward another posture along the path.
+    let robot = two_pandas();
+    let start = two_pandas_q0();
+    let (c, grips) = grip_centre(&robot, &start);
+    let path = Path::line(c, c + Vector3::new(0.15, 0.0, -0.05), 2.0).expect("line");
+    let mut rest = start.clone();
+    rest[2] += 0.4;
+    rest[9] -= 0.4;
+    let end_pull = |rest_gain: f64| {
+        let s = ResolvedRateSettings {
+            rest_gain,
+            ..ResolvedRateSettings::default()
+        };
+        // The IK of the start rests at `start`; the path pulls toward `rest`.
+        let r = DynJointReference::new(&robot, &path, &grips, &start, &s).expect("start");
+        assert!(r
+            .start()
+            .iter()
+            .zip(&start)
+            .all(|(a, b)| (a - b).abs() < 1e-9));
+        let r = DynJointReference::with_start(&robot, &path, &grips, r.start(), &rest, &s)
+            .expect("reference");
+        check_consistency("two Pandas, rest pull", &r, 1e-6);
+        let mut x = DynReference::zeros(robot.dof());
+        r.at_into(2.0, &mut x).expect("end");
+        null_space_pull(&robot, x.q.as_slice(), &rest)
+    };
+    let at_start = null_space_pull(&robot, &start, &rest);
+    let (free, pulled) = (end_pull(0.0), end_pull(5.0));
+    println!("null-space pull toward rest: start {at_start:.3e}, end without {free:.3e}, with {pulled:.3e}");
+    assert!(at_start > 0.1, "{at_start}");
+    assert!(pulled < 0.1 * free, "{pulled} vs {free}");
+}
+
 #[test]
 fn the_reference_is_evaluated_without_allocating() {
     let r = pandas_reference();

@@ -87,8 +87,11 @@ pub struct Task {
     pub path: Path,
     /// End effector `i` holds the payload at `path(t) + grips[i]`.
     pub grips: Vec<Vector3<f64>>,
-    /// The posture the inverse kinematics starts from and the spare joints
-    /// are drawn toward ([`crate::DynJointReference::new`]).
+    /// The posture the inverse kinematics of `t = 0` searches nearest:
+    /// `path.start`, else `rest`.
+    pub start: Vec<f64>,
+    /// The posture the spare joints are drawn toward along the path
+    /// ([`crate::DynJointReference::with_start`]).
     pub rest: Vec<f64>,
 }
 
@@ -200,7 +203,13 @@ impl PathConfig {
                 })
                 .collect(),
         };
-        Ok(Task { path, grips, rest })
+        let start = self.start.clone().unwrap_or_else(|| rest.clone());
+        Ok(Task {
+            path,
+            grips,
+            start,
+            rest,
+        })
     }
 
     /// The path of the payload centre and the grip offsets of a robot with
@@ -223,10 +232,11 @@ impl PathConfig {
     /// ([`crate::DynJointReference`], default settings).
     pub fn reference(&self, robot: &Robot) -> Result<DynJointReference> {
         let task = self.task(robot)?;
-        DynJointReference::new(
+        DynJointReference::with_start(
             robot,
             &task.path,
             &task.grips,
+            &task.start,
             &task.rest,
             &ResolvedRateSettings::default(),
         )
@@ -394,7 +404,7 @@ mod tests {
         for i in 0..2 {
             assert!((centre + task.grips[i] - p[i]).norm() < 1e-12);
         }
-        assert_eq!(task.rest, q0);
+        assert_eq!((&task.start, &task.rest), (&q0, &q0));
         // The reference starts in that posture and carries the box.
         let r = c.path.reference(&robot).expect("reference");
         assert!(r.start().iter().zip(&q0).all(|(a, b)| (a - b).abs() < 1e-9));

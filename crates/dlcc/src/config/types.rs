@@ -126,11 +126,11 @@ section! {
         /// where its section puts it (the Scout's absolute Z path).
         #[serde(skip_serializing_if = "Option::is_none")]
         start: Option<Vec<f64>> = None, range Finite;
-        /// The posture the inverse kinematics of the start searches from and
-        /// the spare joints of a redundant robot are drawn toward along the
-        /// path (rad or m, one value per joint). Unset: `start`, or without
-        /// it the middle of each joint's range. The Scout's closed-form
-        /// inverse kinematics does not use it.
+        /// The posture the spare joints of a redundant robot are drawn toward
+        /// along the path, and the one the inverse kinematics of t = 0
+        /// searches nearest when `start` is unset (rad or m, one value per
+        /// joint). Unset: `start`, or without it the middle of each joint's
+        /// range. The Scout's closed-form inverse kinematics does not use it.
         #[serde(skip_serializing_if = "Option::is_none")]
         rest: Option<Vec<f64>> = None, range Finite;
     }
