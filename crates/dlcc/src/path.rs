@@ -19,6 +19,9 @@
 //! each arm's 3x3 position Jacobian `J`. Its constructor surveys the whole
 //! path first (reachability, joint limits, singularities, IK branch changes),
 //! so a path that cannot be followed is an error before any simulation runs.
+//! For a robot of any other shape (arms of any number of joints, a shared
+//! torso) [`crate::DynJointReference`] follows the same [`Path`] by
+//! resolved-rate motion from a numerical inverse-kinematics start.
 
 use nalgebra::{Matrix3, SMatrix, Vector3, Vector6};
 use osmc::{DynReference, Joints, Reference, ARMS, DOF};

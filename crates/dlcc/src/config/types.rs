@@ -121,9 +121,10 @@ section! {
         /// The robot's posture at t = 0 (rad or m, one value per joint in the
         /// order `cooparm info` lists them). Set, the payload starts at the
         /// grip centre of this posture (the mean of its end-effector
-        /// positions) and the path, keeping its shape, is moved to start
-        /// there: its points are offsets from that centre. Unset, the path is
-        /// where its section puts it (the Scout's absolute Z path).
+        /// positions) and the path keeps its shape, moved to start there:
+        /// `[path.line] start = [0, 0, 0]`, `end = [0.1, 0, 0]` carries the
+        /// payload 10 cm along x from where the grippers hold it. Unset, the
+        /// path is where its section puts it (the Scout's absolute Z path).
         #[serde(skip_serializing_if = "Option::is_none")]
         start: Option<Vec<f64>> = None, range Finite;
         /// The posture the spare joints of a redundant robot are drawn toward
