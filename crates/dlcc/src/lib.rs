@@ -10,6 +10,7 @@
 //! | module | job |
 //! |---|---|
 //! | [`path`] | task-space paths of the payload (Z path, line, waypoints) with a quintic time law, and the joint references `x_des` by closed-form IK |
+//! | [`resolved_rate`] | the joint references of any robot along a path: IK start posture, resolved-rate motion, quintic Hermite interpolation |
 //! | [`config`] | the TOML configuration with every default visible, validated at the door; its commented template generated from the same definitions |
 //! | [`names`] | enumerations chosen by name (`named_enum!`): one parsing rule and error for the file, the CLI and Python |
 //! | [`closed_chain`] | a payload held rigidly between the grippers, closing the chain: the internal force is the constraint's |
@@ -46,6 +47,7 @@ pub mod perturbed_plant;
 pub mod physical_limit;
 pub mod record;
 pub mod reference_source;
+pub mod resolved_rate;
 pub mod rope;
 pub mod scenario;
 pub mod search;
@@ -62,3 +64,4 @@ pub use path::{
 };
 pub use record::{internal_force, internal_force_of, ArmRecord, StepRecord, TrialRecord};
 pub use reference_source::ReferenceSource;
+pub use resolved_rate::{DynJointReference, DynPathSurvey, ResolvedRateSettings};

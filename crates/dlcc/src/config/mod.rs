@@ -23,6 +23,7 @@
 //! onto `osmc::Settings`.
 
 mod build;
+pub use build::Task;
 pub mod range;
 mod robot;
 pub use robot::parse_lock;

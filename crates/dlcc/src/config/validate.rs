@@ -91,6 +91,26 @@ impl Config {
     /// The geometry of the chosen path (directions, counts), by building it.
     fn check_path(&self) -> Result<()> {
         let p = &self.path;
+        // With `robot.arms` each arm brings its end effector.
+        let (m, from) = if self.robot.arms.is_empty() {
+            (self.robot.end_effectors.len(), "robot.end_effectors")
+        } else {
+            (self.robot.arms.len(), "robot.arms")
+        };
+        if p.grip_offsets.is_empty() && p.start.is_none() {
+            return Err(invalid(
+                "path.grip_offsets",
+                format!("one offset per end effector ({m} in {from}), or empty with path.start set"),
+                "[]",
+            ));
+        }
+        if !p.grip_offsets.is_empty() && p.grip_offsets.len() != m {
+            return Err(invalid(
+                "path.grip_offsets",
+                format!("one offset per end effector ({m} in {from})"),
+                format!("{} offsets", p.grip_offsets.len()),
+            ));
+        }
         match p.kind {
             PathKind::Waypoints => {
                 let pts: Vec<Vector3<f64>> = p
