@@ -100,7 +100,9 @@ impl Config {
         if p.grip_offsets.is_empty() && p.start.is_none() {
             return Err(invalid(
                 "path.grip_offsets",
-                format!("one offset per end effector ({m} in {from}), or empty with path.start set"),
+                format!(
+                    "one offset per end effector ({m} in {from}), or empty with path.start set"
+                ),
                 "[]",
             ));
         }
