@@ -351,7 +351,8 @@ mod tests {
             let e = c.robot.load().expect_err(key).to_string();
             assert!(e.contains(key), "{e}");
         }
-        let missing = "[[robot.arms]]\nurdf = \"/nonexistent/arm.urdf\"\nprefix = \"a\"\n\
+        let missing = "[path]\ngrip_offsets = [[0.0, 0.0, 0.0]]\n\
+                       [[robot.arms]]\nurdf = \"/nonexistent/arm.urdf\"\nprefix = \"a\"\n\
                        end_effector = \"tip\"\n";
         let c = Config::from_toml_str(missing).expect("config");
         let e = c.robot.load().expect_err("missing file").to_string();
@@ -427,7 +428,8 @@ mod tests {
         let one = dir.join("one.toml");
         std::fs::write(
             &one,
-            "[robot]\nurdf = \"robots/arm.urdf\"\nend_effectors = [\"panda_hand\"]\n",
+            "[robot]\nurdf = \"robots/arm.urdf\"\nend_effectors = [\"panda_hand\"]\n\
+             [path]\ngrip_offsets = [[0.0, 0.0, 0.0]]\n",
         )
         .expect("write");
         let c = Config::load(&one).expect("config");
