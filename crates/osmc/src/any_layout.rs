@@ -9,8 +9,8 @@ use nalgebra::{DMatrix, DVector, Dyn, Matrix3, SMatrix};
 use scout_dyn::{Layout, Robot};
 
 use crate::controller::{
-    Controller, DynReference, DynState, DynStepOutput, Joints, Reference, State, StepOutput, ARMS,
-    DOF, STATES,
+    check_len, Controller, DynReference, DynState, DynStepOutput, Joints, Reference, State,
+    StepOutput, ARMS, DOF, STATES,
 };
 use crate::error::ControlError;
 use crate::osmc_law::{DynOsmc, Osmc};
@@ -208,18 +208,6 @@ impl Controller<Dyn, DynStepOutput> for AnyLayout {
             }
             Inner::Dynamic(c) => c.reset(),
         }
-    }
-}
-
-fn check_len(name: &'static str, expected: usize, found: usize) -> Result<(), ControlError> {
-    if expected == found {
-        Ok(())
-    } else {
-        Err(ControlError::Dimension {
-            name,
-            expected,
-            found,
-        })
     }
 }
 

@@ -192,7 +192,12 @@ where
     ) -> Result<(), ControlError>;
 }
 
-fn check_len(name: &'static str, expected: usize, found: usize) -> Result<(), ControlError> {
+/// `Ok` when `found == expected`, else [`ControlError::Dimension`] naming `name`.
+pub(crate) fn check_len(
+    name: &'static str,
+    expected: usize,
+    found: usize,
+) -> Result<(), ControlError> {
     if expected == found {
         Ok(())
     } else {

@@ -785,6 +785,41 @@ where
     }
 }
 
+/// The layout, nominal model and gains a control law is built from.
+pub type LawParts<J, X> = (scout_dyn::Layout, NominalModelOf<J, X>, Gains<J, X>);
+
+/// What both control laws build from the nominal `robot` and `settings`:
+/// the layout (the settings checked against it), the nominal model with its
+/// load split, and the gains with the surface's `horizon`, the PSA prepared.
+pub fn law_parts<J: Dim, X: StateDim, W: LoadWeights>(
+    robot: scout_dyn::Robot,
+    settings: &SettingsOf<J, X, W>,
+    horizon: Horizon,
+) -> Result<LawParts<J, X>, ControlError>
+where
+    DefaultAllocator: LawAlloc<J, X>,
+{
+    let layout = robot.layout();
+    settings.validate_for(&layout)?;
+    let mut nominal = NominalModelOf::for_robot(
+        robot,
+        &settings.R,
+        settings.load_weights.matrices(),
+        settings.payload_mass,
+    )?;
+    nominal.set_load_split(settings.load_split);
+    let mut gains = Gains::new(
+        &layout,
+        Source::from(&settings.gain),
+        horizon,
+        settings.design,
+        &settings.Q,
+        &settings.R,
+    )?;
+    prepare_psa(settings, &mut nominal, &mut gains)?;
+    Ok((layout, nominal, gains))
+}
+
 /// For [`PsaFormOf::Series`]: evaluates the nominal SDC pair at the two
 /// postures (at rest) and prepares the series.
 pub fn prepare_psa<J: Dim, X: StateDim, W: LoadWeights>(

@@ -9,7 +9,7 @@ use crate::controller::{Controller, Output, ReferenceOf, ScoutJoints, ScoutState
 use crate::correction_gain::{correction_gain, CorrectionGainOf, CorrectionWork};
 use crate::dims::LawAlloc;
 use crate::error::ControlError;
-use crate::gain::{prepare_psa, Gains, Source};
+use crate::gain::{law_parts, Gains};
 use crate::nominal::{NominalModelOf, NominalStepOf};
 use crate::settings::{
     DynSettings, LoadWeights, Settings, SettingsOf, Switching, UncertaintyBoundsOf,
@@ -147,25 +147,8 @@ where
         robot: Robot,
         settings: &SettingsOf<J, X, W>,
     ) -> Result<Self, ControlError> {
-        let layout = robot.layout();
-        settings.validate_for(&layout)?;
+        let (layout, nominal, gains) = law_parts(robot, settings, settings.horizon)?;
         let n = layout.inputs();
-        let mut nominal = NominalModelOf::for_robot(
-            robot,
-            &settings.R,
-            settings.load_weights.matrices(),
-            settings.payload_mass,
-        )?;
-        nominal.set_load_split(settings.load_split);
-        let mut gains = Gains::new(
-            &layout,
-            Source::from(&settings.gain),
-            settings.horizon,
-            settings.design,
-            &settings.Q,
-            &settings.R,
-        )?;
-        prepare_psa(settings, &mut nominal, &mut gains)?;
         let z = OVector::<f64, J>::zeros_generic(J::from_usize(n), U1);
         Ok(OsmcOf {
             k22_inverse: SpdInverse::new(layout.joint_blocks()),

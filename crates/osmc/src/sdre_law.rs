@@ -8,7 +8,7 @@ use crate::control_step::{finish, prepare, state_error};
 use crate::controller::{Controller, Output, ReferenceOf, ScoutJoints, ScoutStates, StateOf};
 use crate::dims::LawAlloc;
 use crate::error::ControlError;
-use crate::gain::{prepare_psa, Gains, Source};
+use crate::gain::{law_parts, Gains};
 use crate::nominal::{NominalModelOf, NominalStepOf};
 use crate::settings::{DynSettings, Horizon, LoadWeights, SdreBaseline, Settings, SettingsOf};
 
@@ -75,25 +75,8 @@ where
         robot: Robot,
         settings: &SettingsOf<J, X, W>,
     ) -> Result<Self, ControlError> {
-        let layout = robot.layout();
-        settings.validate_for(&layout)?;
+        let (layout, nominal, gains) = law_parts(robot, settings, Horizon::Steady)?;
         let n = layout.inputs();
-        let mut nominal = NominalModelOf::for_robot(
-            robot,
-            &settings.R,
-            settings.load_weights.matrices(),
-            settings.payload_mass,
-        )?;
-        nominal.set_load_split(settings.load_split);
-        let mut gains = Gains::new(
-            &layout,
-            Source::from(&settings.gain),
-            Horizon::Steady,
-            settings.design,
-            &settings.Q,
-            &settings.R,
-        )?;
-        prepare_psa(settings, &mut nominal, &mut gains)?;
         let (j, x) = (J::from_usize(n), X::from_usize(2 * n));
         let jv = || OVector::<f64, J>::zeros_generic(j, U1);
         Ok(SdreOf {
