@@ -10,6 +10,10 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT="$PWD"
 TARGET="${CARGO_TARGET_DIR:-$ROOT/target}"
+# Free disk space, printed at the start and the end: a linker that runs out of
+# it dies with a bus error rather than saying so.
+disk_free() { echo "== free disk: $(df -h "$ROOT" | awk 'NR == 2 { print $4 }') on the checkout's filesystem"; }
+disk_free
 
 echo "== cargo fmt --check"
 cargo fmt --all -- --check
@@ -64,4 +68,5 @@ mkdir -p "$TARGET/ci"
 "$PY" scripts/check_mcap.py "$TARGET/ci/simulate.mcap" --layout docs/foxglove-layout.json
 "$TARGET/release/cooparm" dlcc --out "$TARGET/ci/dlcc.mcap"
 "$PY" scripts/check_mcap.py "$TARGET/ci/dlcc.mcap"
+disk_free
 echo "all test suites passed"
