@@ -98,6 +98,20 @@ pub enum DlccError {
         /// What the model has.
         found: String,
     },
+    /// A way of holding the payload that the physical limit does not model
+    /// for the robot's number of grippers.
+    #[error(
+        "{model} is not supported for {grippers} grippers (it needs {supported}); \
+         choose another payload.attachment"
+    )]
+    UnsupportedGrippers {
+        /// The way of holding the payload.
+        model: &'static str,
+        /// The robot's grippers (end effectors).
+        grippers: usize,
+        /// The grippers it supports.
+        supported: &'static str,
+    },
     /// An error of the robot model.
     #[error(transparent)]
     Model(Box<ModelError>),

@@ -7,20 +7,27 @@
 //! The wrench is linear in the payload mass `m`, and so is each split:
 //!
 //! - [`LimitModel::Optimal`]: eqs (43)-(46), force and moment balanced (the
-//!   rigid grasp of the paper's model; the split adds an internal force along
-//!   the line between the grippers, even at `m = 0`);
-//! - [`LimitModel::Equal`]: half the force to each gripper, no internal force;
+//!   rigid grasp of the paper's model; with two or more grippers the split
+//!   adds an internal force, even at `m = 0`; one gripper carries the whole
+//!   wrench);
+//! - [`LimitModel::Equal`]: `1 / N` of the force to each of the `N` grippers,
+//!   no internal force;
 //! - [`LimitModel::BestInternalForce`]: a rigid grasp whose internal force is
-//!   chosen at each instant to fit the motors. Every split of a point mass
-//!   held at two points that balances force and moment is the optimal one
-//!   plus an internal force `s e` along the unit vector `e` between the
-//!   grippers, so `u = u_opt(t; m) + s b(t)` with `b = -J_R^T e + J_L^T e`,
+//!   chosen at each instant to fit the motors. The internal forces of `N`
+//!   point grips are the null space of the grasp map (dimension 1 for two
+//!   grippers, `3 N - 6` for three or more not on one line, none for one).
+//!   Every split of a point mass held at two points that balances force and
+//!   moment is the optimal one plus an internal force `s e` along the unit
+//!   vector `e` from gripper 0 to gripper 1, so `u = u_opt(t; m) + s b(t)`
+//!   with `b = -J_0^T e + J_1^T e`,
 //!   and the largest `m` at an instant is a two-variable linear programme
 //!   (solved exactly by its vertices, [`max_payload_lp`]): the upper bound of
 //!   every split, whatever the controllers command, and the limit of a
 //!   payload closing the chain ([`crate::closed_chain`]), whose internal
-//!   force is whatever the torques make it;
-//! - [`LimitModel::Ropes`]: the payload hangs on ropes ([`crate::rope`]) from
+//!   force is whatever the torques make it. One gripper has no internal
+//!   force (the optimal split's limit); three or more are refused
+//!   ([`DlccError::UnsupportedGrippers`]);
+//! - [`LimitModel::Ropes`]: the payload hangs on two ropes ([`crate::rope`]) from
 //!   grippers that follow the path exactly, and swings: its motion is
 //!   integrated along the path (RK4 at a quarter of the sampling step, at
 //!   most 0.25 ms) from rest below the start, and the arms carry the rope
@@ -33,12 +40,14 @@
 //! the path is the limit: no controller can carry more while tracking the
 //! path exactly in a plant that splits the load that way.
 
-use nalgebra::{SMatrix, Vector3, Vector6};
-use osmc::{Joints, ARMS, DOF};
-use scout_dyn::{equal_shares, Balance, LoadDistribution, Payload, Robot, Share};
+use nalgebra::{DMatrix, DVector, Vector3, Vector6};
+use osmc::{DynReference, ARMS};
+use scout_dyn::{
+    equal_shares, grip_centre, Balance, Data, LoadDistribution, Payload, Robot, Share,
+};
 
 use crate::error::{DlccError, Result};
-use crate::path::JointReference;
+use crate::reference_source::ReferenceSource;
 use crate::rope::{PayloadState, Ropes};
 
 /// How the payload's wrench reaches the grippers, for [`physical_limit`].
@@ -46,12 +55,44 @@ use crate::rope::{PayloadState, Ropes};
 pub enum LimitModel {
     /// The optimal distribution of eqs (43)-(46).
     Optimal,
-    /// Half to each gripper.
+    /// An equal share to each gripper.
     Equal,
-    /// The optimal distribution plus the best internal force at each instant.
+    /// The optimal distribution plus the best internal force at each instant
+    /// (one or two grippers).
     BestInternalForce,
-    /// The payload swinging on these ropes.
+    /// The payload swinging on these ropes (two grippers).
     Ropes(Ropes),
+}
+
+impl LimitModel {
+    /// The model's name in errors.
+    fn name(&self) -> &'static str {
+        match self {
+            LimitModel::Optimal => "the optimal split",
+            LimitModel::Equal => "the equal split",
+            LimitModel::BestInternalForce => {
+                "the best internal force (a payload closing the chain)"
+            }
+            LimitModel::Ropes(_) => "a payload on ropes",
+        }
+    }
+
+    /// The grippers the model is written for: `Err` with what it needs when
+    /// it cannot split a payload between `grippers` of them.
+    fn check_grippers(&self, grippers: usize) -> Result<()> {
+        let supported = match self {
+            LimitModel::Optimal | LimitModel::Equal => return Ok(()),
+            LimitModel::BestInternalForce if grippers <= 2 => return Ok(()),
+            LimitModel::Ropes(_) if grippers == ARMS => return Ok(()),
+            LimitModel::BestInternalForce => "one or two grippers",
+            LimitModel::Ropes(_) => "two grippers, one rope each",
+        };
+        Err(DlccError::UnsupportedGrippers {
+            model: self.name(),
+            grippers,
+            supported,
+        })
+    }
 }
 
 /// The physical limit and where it binds.
@@ -67,66 +108,153 @@ pub struct PhysicalLimit {
     pub torque: f64,
 }
 
-/// Perfect-tracking actuator torques at one instant: `u(m, s) = u0 + m u1 +
-/// s b` (`s` the internal force along the grippers' line, N), and the
-/// envelope of eq (52) at the desired speeds.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// Perfect-tracking actuator torques at one instant, one entry per joint of
+/// the robot: `u(m, s) = u0 + m u1 + s b` (`s` the internal force along the
+/// grippers' line, N), and the envelope of eq (52) at the desired speeds.
+#[derive(Debug, Clone, PartialEq)]
 pub struct InstantTorques {
     /// Torques at `m = 0`, `s = 0`.
-    pub u0: Joints,
+    pub u0: DVector<f64>,
     /// Change per kg of payload.
-    pub u1: Joints,
+    pub u1: DVector<f64>,
     /// Change per newton of internal force (zero unless the model is
-    /// [`LimitModel::BestInternalForce`]).
-    pub b: Joints,
+    /// [`LimitModel::BestInternalForce`] with two grippers).
+    pub b: DVector<f64>,
     /// Lower end of the envelope.
-    pub lo: Joints,
+    pub lo: DVector<f64>,
     /// Upper end of the envelope.
-    pub hi: Joints,
+    pub hi: DVector<f64>,
+}
+
+impl InstantTorques {
+    /// All zero, for `n` joints.
+    fn zeros(n: usize) -> InstantTorques {
+        InstantTorques {
+            u0: DVector::zeros(n),
+            u1: DVector::zeros(n),
+            b: DVector::zeros(n),
+            lo: DVector::zeros(n),
+            hi: DVector::zeros(n),
+        }
+    }
+}
+
+/// The workspace of one pass along the path, sized from the robot once.
+struct Work {
+    /// The plant's kinematics and dynamics.
+    data: Data,
+    /// The reference's robot's (workspace of [`ReferenceSource`]).
+    ref_data: Data,
+    /// The reference at the instant.
+    r: DynReference,
+    /// Each gripper's geometric Jacobian (6 x n).
+    jac: Vec<DMatrix<f64>>,
+    /// Each gripper's position.
+    p: Vec<Vector3<f64>>,
+    /// The split of the payload's wrench.
+    shares: Vec<Share>,
+    /// Inverse-dynamics output.
+    tau: DVector<f64>,
+}
+
+impl Work {
+    fn new(plant: &Robot, reference: &Robot) -> Work {
+        let n = plant.dof();
+        let grippers = plant.chains.len();
+        Work {
+            data: plant.data(),
+            ref_data: reference.data(),
+            r: DynReference::zeros(n),
+            jac: vec![DMatrix::zeros(6, n); grippers],
+            p: vec![Vector3::zeros(); grippers],
+            shares: vec![
+                Share {
+                    force: Vector3::zeros(),
+                    percent: 0.0,
+                };
+                grippers
+            ],
+            tau: DVector::zeros(n),
+        }
+    }
+
+    /// Positions and velocities of the two grippers following the path
+    /// exactly at `t` (a payload on ropes).
+    fn grippers_at<R: ReferenceSource + ?Sized>(
+        &mut self,
+        robot: &Robot,
+        reference: &R,
+        t: f64,
+    ) -> Result<GripMotion> {
+        reference.reference_into(t.min(reference.duration()), &mut self.ref_data, &mut self.r)?;
+        robot.update(&mut self.data, self.r.q.as_slice(), self.r.qd.as_slice())?;
+        let mut p = [Vector3::zeros(); ARMS];
+        let mut v = [Vector3::zeros(); ARMS];
+        for e in 0..ARMS {
+            p[e] = robot.ee_pose(&self.data, e)?.translation;
+            robot.jacobian_into(&self.data, e, &mut self.jac[e])?;
+            v[e] = position_rows_times(&self.jac[e], &self.r.qd);
+        }
+        Ok((p, v))
+    }
 }
 
 /// The torques of perfect tracking along `reference`, sampled every `step`
-/// seconds (and at its end), for a plant `plant_robot` carrying a payload the
-/// plant sees as `(1 + payload_deviation) m`; calls `visit(t, torques)` at
-/// every sample.
-pub fn perfect_tracking_torques(
+/// seconds (and at its end), for a plant `plant_robot` (the reference's
+/// robot with the plant's deviations: the same joints and end effectors)
+/// carrying a payload the plant sees as `(1 + payload_deviation) m`; calls
+/// `visit(t, torques)` at every sample. Any number of joints and grippers
+/// for [`LimitModel::Optimal`] and [`LimitModel::Equal`] (one gripper
+/// carries the whole wrench); one or two for
+/// [`LimitModel::BestInternalForce`] (one has no internal force); two for
+/// [`LimitModel::Ropes`]. Allocates its workspace once.
+pub fn perfect_tracking_torques<R: ReferenceSource + ?Sized>(
     plant_robot: &Robot,
     payload_deviation: f64,
     load: &LoadDistribution,
     model: LimitModel,
-    reference: &JointReference,
+    reference: &R,
     step: f64,
     visit: &mut dyn FnMut(f64, &InstantTorques),
 ) -> Result<()> {
     if !(step.is_finite() && step > 0.0) {
         return Err(crate::error::invalid("step", "finite and > 0", step));
     }
-    if plant_robot.chains.len() != ARMS || plant_robot.dof() != DOF {
+    let n = plant_robot.dof();
+    let grippers = plant_robot.chains.len();
+    let want = reference.robot();
+    if grippers == 0
+        || want.dof() != n
+        || want.chains.len() != grippers
+        || plant_robot.actuators.len() != n
+        || plant_robot.friction.len() != n
+    {
         return Err(DlccError::RobotShape {
-            expected: format!("{ARMS} arms, {DOF} joints"),
+            expected: format!(
+                "at least one end effector, and the reference's {} joints and {} end effectors \
+                 with an actuator and a friction law per joint",
+                want.dof(),
+                want.chains.len()
+            ),
             found: format!(
-                "{} arms, {} joints",
-                plant_robot.chains.len(),
-                plant_robot.dof()
+                "{grippers} end effectors, {n} joints, {} actuators, {} friction laws",
+                plant_robot.actuators.len(),
+                plant_robot.friction.len()
             ),
         });
     }
+    model.check_grippers(grippers)?;
     let mut load = load.clone();
-    let mut data = plant_robot.data();
-    let mut ref_data = reference.robot().data();
-    let duration = reference.path().duration();
+    let mut w = Work::new(plant_robot, want);
+    let mut x = InstantTorques::zeros(n);
+    let duration = reference.duration();
     let samples = (duration / step).ceil() as usize;
     let unit = Payload::point(1.0 + payload_deviation)?;
-    let mut shares = [Share {
-        force: Vector3::zeros(),
-        percent: 0.0,
-    }; ARMS];
-    let mut jac = [SMatrix::<f64, 6, DOF>::zeros(); ARMS];
     let zero = Vector6::zeros();
     // With ropes: the payload's state per kg, from rest below the start.
     let mut swing = match model {
         LimitModel::Ropes(ropes) => {
-            let (p, _) = grippers_at(plant_robot, reference, 0.0, &mut data, &mut ref_data)?;
+            let (p, _) = w.grippers_at(plant_robot, reference, 0.0)?;
             Some(PayloadState {
                 p: ropes.hanging(&p, &plant_robot.gravity)?,
                 v: Vector3::zeros(),
@@ -137,96 +265,105 @@ pub fn perfect_tracking_torques(
     let mut t_swing = 0.0;
     for k in 0..=samples {
         let t = (k as f64 * step).min(duration);
-        if let (LimitModel::Ropes(ropes), Some(x)) = (model, swing.as_mut()) {
+        if let (LimitModel::Ropes(ropes), Some(s)) = (model, swing.as_mut()) {
             let dt = t - t_swing;
-            let n = (dt / ROPE_SUBSTEP.min(step / 4.0)).ceil() as usize;
-            for i in 0..n {
-                let h = dt / n as f64;
-                *x = swing_step(
+            let steps = (dt / ROPE_SUBSTEP.min(step / 4.0)).ceil() as usize;
+            for i in 0..steps {
+                let h = dt / steps as f64;
+                *s = swing_step(
                     plant_robot,
                     reference,
                     &ropes,
                     t_swing + i as f64 * h,
-                    x,
+                    s,
                     h,
-                    &mut data,
-                    &mut ref_data,
+                    &mut w,
                 )?;
             }
             t_swing = t;
         }
-        let r = reference.at_with(t, &mut ref_data)?;
-        plant_robot.update(&mut data, r.q.as_slice(), r.qd.as_slice())?;
+        reference.reference_into(t, &mut w.ref_data, &mut w.r)?;
+        let r = &w.r;
+        plant_robot.update(&mut w.data, r.q.as_slice(), r.qd.as_slice())?;
         let w1 = unit.wrench_on_arms(
             &plant_robot.gravity,
             &r.object_acceleration,
             &Vector3::zeros(),
             &Vector3::zeros(),
         );
-        let mut p = [Vector3::zeros(); ARMS];
-        for e in 0..ARMS {
-            plant_robot.jacobian_into(&data, e, &mut jac[e])?;
-            p[e] = plant_robot.ee_pose(&data, e)?.translation;
+        for e in 0..grippers {
+            plant_robot.jacobian_into(&w.data, e, &mut w.jac[e])?;
+            w.p[e] = plant_robot.ee_pose(&w.data, e)?.translation;
         }
-        // u = u_base - sum_i J_i^T f_i, J_i the position rows of arm i.
-        let jt_f = |f: &[Vector3<f64>; ARMS]| -> Joints {
-            let mut out = Joints::zeros();
-            for e in 0..ARMS {
-                for j in 0..DOF {
-                    out[j] +=
-                        jac[e][(0, j)] * f[e].x + jac[e][(1, j)] * f[e].y + jac[e][(2, j)] * f[e].z;
-                }
-            }
-            out
-        };
-        let mut u0 = Joints::zeros();
-        let mut u1 = Joints::zeros();
-        let mut b = Joints::zeros();
+        x.b.fill(0.0);
         match model {
             LimitModel::Optimal | LimitModel::BestInternalForce => {
-                for (w, u) in [(&zero, &mut u0), (&w1, &mut u1)] {
+                // A point mass held at the grippers (two: on the line
+                // through them), as the plant holds it.
+                let centre = grip_centre(&w.p, &r.object_position);
+                for (wrench, u) in [(&zero, &mut x.u0), (&w1, &mut x.u1)] {
                     load.distribute(
                         plant_robot,
-                        &mut data,
+                        &mut w.data,
                         r.qdd.as_slice(),
-                        w,
-                        &r.object_position,
+                        wrench,
+                        &centre,
                         Balance::ForceAndMoment,
-                        &mut shares,
+                        &mut w.shares,
                         u.as_mut_slice(),
                     )?;
                 }
-                u1 -= u0;
-                if model == LimitModel::BestInternalForce {
-                    let e = (p[1] - p[0]).normalize();
-                    b = -jt_f(&[e, -e]);
+                x.u1 -= &x.u0;
+                // Two grippers: the internal force pulls them apart along
+                // their line, `f_0 = s e`, `f_1 = -s e` (one gripper has
+                // none; coincident grippers no line).
+                if model == LimitModel::BestInternalForce && grippers == 2 {
+                    let d = w.p[1] - w.p[0];
+                    if d.norm() > 0.0 {
+                        let e = d.normalize();
+                        minus_jt_f(&w.jac, |i| if i == 0 { e } else { -e }, &mut x.b);
+                    }
                 }
             }
             LimitModel::Ropes(ropes) => {
-                u0 = rigid_body_torques(plant_robot, &mut data, &r.qd, &r.qdd)?;
-                let x = swing.unwrap_or_default();
+                rigid_body_torques(
+                    plant_robot,
+                    &mut w.data,
+                    &r.qd,
+                    &r.qdd,
+                    &mut w.tau,
+                    &mut x.u0,
+                )?;
+                let s = swing.unwrap_or_default();
+                let p = [w.p[0], w.p[1]];
                 let v: [Vector3<f64>; ARMS] =
-                    std::array::from_fn(|e| jac[e].fixed_rows::<3>(0) * r.qd);
+                    std::array::from_fn(|e| position_rows_times(&w.jac[e], &r.qd));
                 let f = ropes
-                    .forces(&p, &v, &x)
+                    .forces(&p, &v, &s)
                     .on_grippers(1.0 + payload_deviation);
-                u1 = -jt_f(&f);
+                minus_jt_f(&w.jac, |i| f[i], &mut x.u1);
             }
             LimitModel::Equal => {
                 // tau = M qdd + C qd + G + b(qd): the optimal split of a zero
                 // wrench returns tau less its internal force, so take the
                 // rigid-body terms and friction directly.
-                u0 = rigid_body_torques(plant_robot, &mut data, &r.qd, &r.qdd)?;
-                equal_shares(&w1, &mut shares);
-                u1 = -jt_f(&[shares[0].force, shares[1].force]);
+                rigid_body_torques(
+                    plant_robot,
+                    &mut w.data,
+                    &r.qd,
+                    &r.qdd,
+                    &mut w.tau,
+                    &mut x.u0,
+                )?;
+                equal_shares(&w1, &mut w.shares);
+                let shares = &w.shares;
+                minus_jt_f(&w.jac, |i| shares[i].force, &mut x.u1);
             }
         }
-        let mut lo = Joints::zeros();
-        let mut hi = Joints::zeros();
-        for j in 0..DOF {
-            (lo[j], hi[j]) = plant_robot.actuators[j].limits(r.qd[j]);
+        for j in 0..n {
+            (x.lo[j], x.hi[j]) = plant_robot.actuators[j].limits(r.qd[j]);
         }
-        visit(t, &InstantTorques { u0, u1, b, lo, hi });
+        visit(t, &x);
     }
     Ok(())
 }
@@ -235,59 +372,64 @@ pub fn perfect_tracking_torques(
 /// step of the simulations.
 const ROPE_SUBSTEP: f64 = 2.5e-4;
 
-/// `M qdd + C qd + G + b(qd)` at the state `data` was updated to.
+/// `out = -sum_i J_i^T f(i)` with the position rows of each gripper's
+/// Jacobian `jac[i]`: the torques the grippers' forces take off the
+/// actuators (eq 39).
+fn minus_jt_f(jac: &[DMatrix<f64>], f: impl Fn(usize) -> Vector3<f64>, out: &mut DVector<f64>) {
+    out.fill(0.0);
+    for (i, ji) in jac.iter().enumerate() {
+        let fi = f(i);
+        for j in 0..out.len() {
+            out[j] += ji[(0, j)] * fi.x + ji[(1, j)] * fi.y + ji[(2, j)] * fi.z;
+        }
+    }
+    out.neg_mut();
+}
+
+/// The linear velocity of a gripper: the position rows of its Jacobian
+/// times the joint speeds.
+fn position_rows_times(jac: &DMatrix<f64>, qd: &DVector<f64>) -> Vector3<f64> {
+    let mut v = Vector3::zeros();
+    for (j, w) in qd.iter().enumerate() {
+        for r in 0..3 {
+            v[r] += jac[(r, j)] * w;
+        }
+    }
+    v
+}
+
+/// `out = M qdd + C qd + G + b(qd)` at the state `data` was updated to, `tau`
+/// as workspace.
 fn rigid_body_torques(
     robot: &Robot,
-    data: &mut scout_dyn::Data,
-    qd: &Joints,
-    qdd: &Joints,
-) -> Result<Joints> {
-    let mut tau = [0.0; DOF];
-    let mut tau_view = nalgebra::DVectorViewMut::from_slice(&mut tau, DOF);
-    robot.rnea_into(data, qdd.as_slice(), &mut tau_view)?;
-    Ok(Joints::from_fn(|j, _| {
-        tau[j] + robot.friction[j].torque(qd[j])
-    }))
+    data: &mut Data,
+    qd: &DVector<f64>,
+    qdd: &DVector<f64>,
+    tau: &mut DVector<f64>,
+    out: &mut DVector<f64>,
+) -> Result<()> {
+    robot.rnea_into(data, qdd.as_slice(), tau)?;
+    for j in 0..out.len() {
+        out[j] = tau[j] + robot.friction[j].torque(qd[j]);
+    }
+    Ok(())
 }
 
 /// Positions and velocities of both grippers.
 type GripMotion = ([Vector3<f64>; ARMS], [Vector3<f64>; ARMS]);
 
-/// Positions and velocities of the grippers following the path exactly at `t`.
-fn grippers_at(
-    robot: &Robot,
-    reference: &JointReference,
-    t: f64,
-    data: &mut scout_dyn::Data,
-    ref_data: &mut scout_dyn::Data,
-) -> Result<GripMotion> {
-    let r = reference.at_with(t.min(reference.path().duration()), ref_data)?;
-    robot.update(data, r.q.as_slice(), r.qd.as_slice())?;
-    let mut p = [Vector3::zeros(); ARMS];
-    let mut v = [Vector3::zeros(); ARMS];
-    let mut jac = SMatrix::<f64, 6, DOF>::zeros();
-    for e in 0..ARMS {
-        p[e] = robot.ee_pose(data, e)?.translation;
-        robot.jacobian_into(data, e, &mut jac)?;
-        v[e] = jac.fixed_rows::<3>(0) * r.qd;
-    }
-    Ok((p, v))
-}
-
 /// One RK4 step of the payload on `ropes` below grippers following the path.
-#[allow(clippy::too_many_arguments)]
-fn swing_step(
+fn swing_step<R: ReferenceSource + ?Sized>(
     robot: &Robot,
-    reference: &JointReference,
+    reference: &R,
     ropes: &Ropes,
     t: f64,
     x: &PayloadState,
     h: f64,
-    data: &mut scout_dyn::Data,
-    ref_data: &mut scout_dyn::Data,
+    w: &mut Work,
 ) -> Result<PayloadState> {
     let mut rate = |t: f64, x: &PayloadState| -> Result<PayloadState> {
-        let (p, v) = grippers_at(robot, reference, t, data, ref_data)?;
+        let (p, v) = w.grippers_at(robot, reference, t)?;
         Ok(PayloadState {
             p: x.v,
             v: ropes.forces(&p, &v, x).payload_acceleration(&robot.gravity),
@@ -309,13 +451,14 @@ fn swing_step(
 
 /// Computes the [`PhysicalLimit`] of `plant_robot` (the plant model: deviations
 /// applied) carrying a payload whose mass the plant sees as `(1 + payload_deviation) m`,
-/// split by `model`, sampled every `step` seconds along `reference`.
-pub fn physical_limit(
+/// split by `model`, sampled every `step` seconds along `reference` (any
+/// robot; the grippers each model supports in [`perfect_tracking_torques`]).
+pub fn physical_limit<R: ReferenceSource + ?Sized>(
     plant_robot: &Robot,
     payload_deviation: f64,
     load: &LoadDistribution,
     model: LimitModel,
-    reference: &JointReference,
+    reference: &R,
     step: f64,
 ) -> Result<PhysicalLimit> {
     let mut best = PhysicalLimit {
@@ -325,7 +468,6 @@ pub fn physical_limit(
         torque: 0.0,
     };
     let names = plant_robot.joint_names();
-    let name = |j: usize| names.get(j).map(|s| s.to_string()).unwrap_or_default();
     let mut visit = |t: f64, x: &InstantTorques| {
         let (m, s) = if model == LimitModel::BestInternalForce {
             max_payload_lp(x)
@@ -334,20 +476,20 @@ pub fn physical_limit(
         };
         if m < best.payload {
             // The binding joint: the one with the least margin there.
-            let u = x.u0 + x.u1 * m + x.b * s;
-            let (mut j_best, mut margin) = (0, f64::INFINITY);
-            for j in 0..DOF {
-                let mj = (x.hi[j] - u[j]).min(u[j] - x.lo[j]);
+            let (mut j_best, mut margin, mut torque) = (0, f64::INFINITY, 0.0);
+            for j in 0..x.u0.len() {
+                let u = x.u0[j] + x.u1[j] * m + x.b[j] * s;
+                let mj = (x.hi[j] - u).min(u - x.lo[j]);
                 if mj < margin {
-                    (j_best, margin) = (j, mj);
+                    (j_best, margin, torque) = (j, mj, u);
                 }
             }
-            best = PhysicalLimit {
-                payload: m,
-                t,
-                joint: name(j_best),
-                torque: u[j_best],
-            };
+            best.payload = m;
+            best.t = t;
+            best.joint.clear();
+            best.joint
+                .push_str(names.get(j_best).copied().unwrap_or_default());
+            best.torque = torque;
         }
     };
     perfect_tracking_torques(
@@ -366,7 +508,7 @@ pub fn physical_limit(
 /// leaves the envelope, infinite if nothing bounds it).
 fn max_payload_fixed(x: &InstantTorques) -> f64 {
     let mut m = f64::INFINITY;
-    for j in 0..DOF {
+    for j in 0..x.u0.len() {
         let bound = if x.u0[j] > x.hi[j] || x.u0[j] < x.lo[j] {
             0.0
         } else if x.u1[j] > 0.0 {
@@ -381,30 +523,48 @@ fn max_payload_fixed(x: &InstantTorques) -> f64 {
     m
 }
 
-/// The two-variable linear programme of [`LimitModel::BestInternalForce`]:
-/// the largest `m >= 0` for which some internal force `s` keeps `lo <= u0 + m
-/// u1 + s b <= hi`, with that `s`. The optimum of a bounded programme lies on
-/// a vertex of the feasible polygon, the intersection of two of its edges, so
-/// every pair of the `2 DOF + 1` constraint lines is tried. `(0, 0)` when no
-/// point is feasible (the motors cannot even track without a payload).
-pub fn max_payload_lp(x: &InstantTorques) -> (f64, f64) {
-    // Constraints a m + c s <= d.
-    let mut rows = [(0.0, 0.0, 0.0); 2 * DOF + 1];
-    for j in 0..DOF {
-        rows[2 * j] = (x.u1[j], x.b[j], x.hi[j] - x.u0[j]);
-        rows[2 * j + 1] = (-x.u1[j], -x.b[j], x.u0[j] - x.lo[j]);
+/// Constraint `i` of the programme of [`max_payload_lp`], `a m + c s <= d`:
+/// rows `2 j` and `2 j + 1` the upper and lower envelope of joint `j`, row
+/// `2 n` the bound `m >= 0`.
+fn lp_row(x: &InstantTorques, i: usize) -> (f64, f64, f64) {
+    let j = i / 2;
+    if j == x.u0.len() {
+        (-1.0, 0.0, 0.0)
+    } else if i % 2 == 0 {
+        (x.u1[j], x.b[j], x.hi[j] - x.u0[j])
+    } else {
+        (-x.u1[j], -x.b[j], x.u0[j] - x.lo[j])
     }
-    rows[2 * DOF] = (-1.0, 0.0, 0.0);
-    let scale = rows.iter().fold(0.0_f64, |a, r| a.max(r.2.abs())).max(1.0);
+}
+
+/// The two-variable linear programme of [`LimitModel::BestInternalForce`]
+/// (two grippers: one internal force): the largest `m >= 0` for which some
+/// internal force `s` keeps `lo <= u0 + m u1 + s b <= hi`, with that `s`.
+/// The optimum of a bounded programme lies on a vertex of the feasible
+/// polygon, the intersection of two of its edges, so every pair of the `2 n
+/// + 1` constraint lines (`n` joints) is tried. `(0, 0)` when no point is
+/// feasible (the motors cannot even track without a payload).
+pub fn max_payload_lp(x: &InstantTorques) -> (f64, f64) {
+    // No internal force moves a torque (b = 0, one gripper): the programme
+    // is the one-variable one.
+    if x.b.iter().all(|v| *v == 0.0) {
+        return (max_payload_fixed(x), 0.0);
+    }
+    let rows = 2 * x.u0.len() + 1;
+    let scale = (0..rows)
+        .fold(0.0_f64, |a, i| a.max(lp_row(x, i).2.abs()))
+        .max(1.0);
     let feasible = |m: f64, s: f64| {
-        rows.iter()
-            .all(|(a, c, d)| a * m + c * s <= d + 1e-12 * scale * (1.0 + m.abs() + s.abs()))
+        (0..rows).all(|i| {
+            let (a, c, d) = lp_row(x, i);
+            a * m + c * s <= d + 1e-12 * scale * (1.0 + m.abs() + s.abs())
+        })
     };
     let mut best: Option<(f64, f64)> = None;
-    for i in 0..rows.len() {
-        for k in i + 1..rows.len() {
-            let (a1, c1, d1) = rows[i];
-            let (a2, c2, d2) = rows[k];
+    for i in 0..rows {
+        for k in i + 1..rows {
+            let (a1, c1, d1) = lp_row(x, i);
+            let (a2, c2, d2) = lp_row(x, k);
             let det = a1 * c2 - a2 * c1;
             if det.abs() <= 1e-14 * (a1.abs() + c1.abs()) * (a2.abs() + c2.abs()) {
                 continue;
@@ -415,11 +575,6 @@ pub fn max_payload_lp(x: &InstantTorques) -> (f64, f64) {
                 best = Some((m, s));
             }
         }
-    }
-    // No vertex: the internal force moves no torque (b = 0), and the
-    // programme is the one-variable one.
-    if x.b.iter().all(|v| *v == 0.0) {
-        return (max_payload_fixed(x), 0.0);
     }
     best.map_or((0.0, 0.0), |(m, s)| (m.max(0.0), s))
 }

@@ -153,7 +153,7 @@ fn torques(s: &Scenario, model: LimitModel) -> Vec<InstantTorques> {
         model,
         &s.reference,
         1e-3,
-        &mut |_, x| out.push(*x),
+        &mut |_, x| out.push(x.clone()),
     )
     .expect("torques");
     out

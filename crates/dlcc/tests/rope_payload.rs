@@ -102,7 +102,7 @@ fn rope_limit_agrees_with_brute_force() {
         model,
         &s.reference,
         1e-3,
-        &mut |_, x| xs.push(*x),
+        &mut |_, x| xs.push(x.clone()),
     )
     .expect("torques");
     let inside = |m: f64| {
