@@ -15,6 +15,7 @@
 //! | [`names`] | enumerations chosen by name (`named_enum!`): one parsing rule and error for the file, the CLI and Python |
 //! | [`closed_chain`] | a payload held rigidly between the grippers, closing the chain: the internal force is the constraint's |
 //! | [`rope`] | a payload hanging on two ropes from the grippers: its own states, tension-only rope forces |
+//! | [`simplex`] | a small dense simplex method (Bland's rule): the physical limit's best internal forces of three grippers |
 //! | [`record`] | per-step and per-trial records: states, references, torques and clipping, sliding variables, `E(t)` of eq (59), load shares |
 //! | [`mcap_out`] | the MCAP recording (JSON channels for Foxglove, `foxglove.JointStates` for its 3D panel), written atomically |
 //! | [`reference_source`] | what the closed loop asks of a desired motion, any layout |
@@ -28,7 +29,8 @@
 //! `due-link`: the simulator has no serial port or real-time scheduling.
 //!
 //! Hand-written here: the path time law and the survey (no crate does IK-
-//! checked task-space paths for this robot). MCAP is the `mcap` crate, TOML
+//! checked task-space paths for this robot), and the simplex of a few dozen
+//! constraints per instant of the physical limit. MCAP is the `mcap` crate, TOML
 //! `toml` + `serde`, linear algebra `nalgebra`.
 #![allow(non_snake_case)]
 
@@ -51,6 +53,7 @@ pub mod resolved_rate;
 pub mod rope;
 pub mod scenario;
 pub mod search;
+pub mod simplex;
 pub mod simulate;
 pub mod stepper;
 pub mod trial;

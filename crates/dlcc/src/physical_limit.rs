@@ -25,8 +25,13 @@
 //!   every split, whatever the controllers command, and the limit of a
 //!   payload closing the chain ([`crate::closed_chain`]), whose internal
 //!   force is whatever the torques make it. One gripper has no internal
-//!   force (the optimal split's limit); three or more are refused
-//!   ([`DlccError::UnsupportedGrippers`]);
+//!   force (the optimal split's limit). Three grippers not on one line have
+//!   three, `f_i = s_ij e_ij`, `f_j = -s_ij e_ij` along the line between each
+//!   pair (the constraint forces of a payload closing the chain between
+//!   them), and the programme in `(m, s_01, s_02, s_12)` is solved by the
+//!   simplex method ([`crate::simplex`]) from `m = 0`, `s = 0` (so an instant
+//!   the optimal split cannot track without a payload bounds the limit to 0);
+//!   four or more are refused ([`DlccError::UnsupportedGrippers`]);
 //! - [`LimitModel::Ropes`]: the payload hangs on two ropes ([`crate::rope`]) from
 //!   grippers that follow the path exactly, and swings: its motion is
 //!   integrated along the path (RK4 at a quarter of the sampling step, at
@@ -49,6 +54,7 @@ use scout_dyn::{
 use crate::error::{DlccError, Result};
 use crate::reference_source::ReferenceSource;
 use crate::rope::{PayloadState, Ropes};
+use crate::simplex::{LpOutcome, Simplex};
 
 /// How the payload's wrench reaches the grippers, for [`physical_limit`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -58,7 +64,7 @@ pub enum LimitModel {
     /// An equal share to each gripper.
     Equal,
     /// The optimal distribution plus the best internal force at each instant
-    /// (one or two grippers).
+    /// (one to three grippers).
     BestInternalForce,
     /// The payload swinging on these ropes (two grippers).
     Ropes(Ropes),
@@ -82,9 +88,9 @@ impl LimitModel {
     fn check_grippers(&self, grippers: usize) -> Result<()> {
         let supported = match self {
             LimitModel::Optimal | LimitModel::Equal => return Ok(()),
-            LimitModel::BestInternalForce if grippers <= 2 => return Ok(()),
+            LimitModel::BestInternalForce if grippers <= 3 => return Ok(()),
             LimitModel::Ropes(_) if grippers == ARMS => return Ok(()),
-            LimitModel::BestInternalForce => "one or two grippers",
+            LimitModel::BestInternalForce => "one to three grippers",
             LimitModel::Ropes(_) => "two grippers, one rope each",
         };
         Err(DlccError::UnsupportedGrippers {
@@ -109,17 +115,20 @@ pub struct PhysicalLimit {
 }
 
 /// Perfect-tracking actuator torques at one instant, one entry per joint of
-/// the robot: `u(m, s) = u0 + m u1 + s b` (`s` the internal force along the
-/// grippers' line, N), and the envelope of eq (52) at the desired speeds.
+/// the robot: `u(m, s) = u0 + m u1 + b s` (`s` the internal forces, N: one
+/// along the grippers' line for two grippers, one along each pair's line for
+/// three), and the envelope of eq (52) at the desired speeds.
 #[derive(Debug, Clone, PartialEq)]
 pub struct InstantTorques {
     /// Torques at `m = 0`, `s = 0`.
     pub u0: DVector<f64>,
     /// Change per kg of payload.
     pub u1: DVector<f64>,
-    /// Change per newton of internal force (zero unless the model is
-    /// [`LimitModel::BestInternalForce`] with two grippers).
-    pub b: DVector<f64>,
+    /// Change per newton of each internal force, one column each (n x 3 for
+    /// [`LimitModel::BestInternalForce`] with three grippers, else n x 1,
+    /// zero unless the model is [`LimitModel::BestInternalForce`] with two
+    /// grippers).
+    pub b: DMatrix<f64>,
     /// Lower end of the envelope.
     pub lo: DVector<f64>,
     /// Upper end of the envelope.
@@ -127,12 +136,12 @@ pub struct InstantTorques {
 }
 
 impl InstantTorques {
-    /// All zero, for `n` joints.
-    fn zeros(n: usize) -> InstantTorques {
+    /// All zero, for `n` joints and `k` internal forces.
+    fn zeros(n: usize, k: usize) -> InstantTorques {
         InstantTorques {
             u0: DVector::zeros(n),
             u1: DVector::zeros(n),
-            b: DVector::zeros(n),
+            b: DMatrix::zeros(n, k),
             lo: DVector::zeros(n),
             hi: DVector::zeros(n),
         }
@@ -205,7 +214,7 @@ impl Work {
 /// carrying a payload the plant sees as `(1 + payload_deviation) m`; calls
 /// `visit(t, torques)` at every sample. Any number of joints and grippers
 /// for [`LimitModel::Optimal`] and [`LimitModel::Equal`] (one gripper
-/// carries the whole wrench); one or two for
+/// carries the whole wrench); one to three for
 /// [`LimitModel::BestInternalForce`] (one has no internal force); two for
 /// [`LimitModel::Ropes`]. Allocates its workspace once.
 pub fn perfect_tracking_torques<R: ReferenceSource + ?Sized>(
@@ -246,7 +255,7 @@ pub fn perfect_tracking_torques<R: ReferenceSource + ?Sized>(
     model.check_grippers(grippers)?;
     let mut load = load.clone();
     let mut w = Work::new(plant_robot, want);
-    let mut x = InstantTorques::zeros(n);
+    let mut x = InstantTorques::zeros(n, internal_forces(model, grippers));
     let duration = reference.duration();
     let samples = (duration / step).ceil() as usize;
     let unit = Payload::point(1.0 + payload_deviation)?;
@@ -314,14 +323,17 @@ pub fn perfect_tracking_torques<R: ReferenceSource + ?Sized>(
                     )?;
                 }
                 x.u1 -= &x.u0;
-                // Two grippers: the internal force pulls them apart along
-                // their line, `f_0 = s e`, `f_1 = -s e` (one gripper has
-                // none; coincident grippers no line).
-                if model == LimitModel::BestInternalForce && grippers == 2 {
-                    let d = w.p[1] - w.p[0];
-                    if d.norm() > 0.0 {
-                        let e = d.normalize();
-                        minus_jt_f(&w.jac, |i| if i == 0 { e } else { -e }, &mut x.b);
+                // Two or three grippers: each internal force pulls a pair
+                // apart along their line, `f_i = s e`, `f_j = -s e` (one
+                // gripper has none; coincident grippers no line).
+                if model == LimitModel::BestInternalForce && grippers >= 2 {
+                    for (l, &(i, j)) in PAIRS.iter().take(x.b.ncols()).enumerate() {
+                        let d = w.p[j] - w.p[i];
+                        if d.norm() > 0.0 {
+                            let e = d.normalize();
+                            let col = &mut x.b.as_mut_slice()[l * n..(l + 1) * n];
+                            minus_jt_f(&w.jac, |g| pair_force(g, i, j, &e), col);
+                        }
                     }
                 }
             }
@@ -341,7 +353,7 @@ pub fn perfect_tracking_torques<R: ReferenceSource + ?Sized>(
                 let f = ropes
                     .forces(&p, &v, &s)
                     .on_grippers(1.0 + payload_deviation);
-                minus_jt_f(&w.jac, |i| f[i], &mut x.u1);
+                minus_jt_f(&w.jac, |i| f[i], x.u1.as_mut_slice());
             }
             LimitModel::Equal => {
                 // tau = M qdd + C qd + G + b(qd): the optimal split of a zero
@@ -357,7 +369,7 @@ pub fn perfect_tracking_torques<R: ReferenceSource + ?Sized>(
                 )?;
                 equal_shares(&w1, &mut w.shares);
                 let shares = &w.shares;
-                minus_jt_f(&w.jac, |i| shares[i].force, &mut x.u1);
+                minus_jt_f(&w.jac, |i| shares[i].force, x.u1.as_mut_slice());
             }
         }
         for j in 0..n {
@@ -372,18 +384,46 @@ pub fn perfect_tracking_torques<R: ReferenceSource + ?Sized>(
 /// step of the simulations.
 const ROPE_SUBSTEP: f64 = 2.5e-4;
 
+/// The pairs of grippers whose lines carry the internal forces of
+/// [`LimitModel::BestInternalForce`], in the order of the columns of
+/// [`InstantTorques::b`].
+const PAIRS: [(usize, usize); 3] = [(0, 1), (0, 2), (1, 2)];
+
+/// The number of internal forces (columns of [`InstantTorques::b`]).
+fn internal_forces(model: LimitModel, grippers: usize) -> usize {
+    if model == LimitModel::BestInternalForce && grippers == 3 {
+        3
+    } else {
+        1
+    }
+}
+
+/// The force on gripper `g` of a unit internal force between grippers `i`
+/// and `j` along `e` (from `i` to `j`): `e` on `i`, `-e` on `j`.
+fn pair_force(g: usize, i: usize, j: usize, e: &Vector3<f64>) -> Vector3<f64> {
+    if g == i {
+        *e
+    } else if g == j {
+        -e
+    } else {
+        Vector3::zeros()
+    }
+}
+
 /// `out = -sum_i J_i^T f(i)` with the position rows of each gripper's
 /// Jacobian `jac[i]`: the torques the grippers' forces take off the
 /// actuators (eq 39).
-fn minus_jt_f(jac: &[DMatrix<f64>], f: impl Fn(usize) -> Vector3<f64>, out: &mut DVector<f64>) {
+fn minus_jt_f(jac: &[DMatrix<f64>], f: impl Fn(usize) -> Vector3<f64>, out: &mut [f64]) {
     out.fill(0.0);
     for (i, ji) in jac.iter().enumerate() {
         let fi = f(i);
-        for j in 0..out.len() {
-            out[j] += ji[(0, j)] * fi.x + ji[(1, j)] * fi.y + ji[(2, j)] * fi.z;
+        for (j, o) in out.iter_mut().enumerate() {
+            *o += ji[(0, j)] * fi.x + ji[(1, j)] * fi.y + ji[(2, j)] * fi.z;
         }
     }
-    out.neg_mut();
+    for o in out.iter_mut() {
+        *o = -*o;
+    }
 }
 
 /// The linear velocity of a gripper: the position rows of its Jacobian
@@ -468,17 +508,29 @@ pub fn physical_limit<R: ReferenceSource + ?Sized>(
         torque: 0.0,
     };
     let names = plant_robot.joint_names();
+    let n = plant_robot.dof();
+    let k = internal_forces(model, plant_robot.chains.len());
+    let mut lp = InternalForceLp::new(n, k);
+    let mut s = vec![0.0; k];
     let mut visit = |t: f64, x: &InstantTorques| {
-        let (m, s) = if model == LimitModel::BestInternalForce {
-            max_payload_lp(x)
+        let m = if model != LimitModel::BestInternalForce {
+            s.fill(0.0);
+            max_payload_fixed(x)
+        } else if k == 1 {
+            let (m, s0) = max_payload_lp(x);
+            s[0] = s0;
+            m
         } else {
-            (max_payload_fixed(x), 0.0)
+            lp.max_payload(x, &mut s)
         };
         if m < best.payload {
             // The binding joint: the one with the least margin there.
             let (mut j_best, mut margin, mut torque) = (0, f64::INFINITY, 0.0);
             for j in 0..x.u0.len() {
-                let u = x.u0[j] + x.u1[j] * m + x.b[j] * s;
+                let mut u = x.u0[j] + x.u1[j] * m;
+                for (l, sl) in s.iter().enumerate() {
+                    u += x.b[(j, l)] * sl;
+                }
                 let mj = (x.hi[j] - u).min(u - x.lo[j]);
                 if mj < margin {
                     (j_best, margin, torque) = (j, mj, u);
@@ -531,15 +583,16 @@ fn lp_row(x: &InstantTorques, i: usize) -> (f64, f64, f64) {
     if j == x.u0.len() {
         (-1.0, 0.0, 0.0)
     } else if i % 2 == 0 {
-        (x.u1[j], x.b[j], x.hi[j] - x.u0[j])
+        (x.u1[j], x.b[(j, 0)], x.hi[j] - x.u0[j])
     } else {
-        (-x.u1[j], -x.b[j], x.u0[j] - x.lo[j])
+        (-x.u1[j], -x.b[(j, 0)], x.u0[j] - x.lo[j])
     }
 }
 
 /// The two-variable linear programme of [`LimitModel::BestInternalForce`]
-/// (two grippers: one internal force): the largest `m >= 0` for which some
-/// internal force `s` keeps `lo <= u0 + m u1 + s b <= hi`, with that `s`.
+/// (two grippers: one internal force, the first column of `b`): the largest
+/// `m >= 0` for which some internal force `s` keeps `lo <= u0 + m u1 + s b
+/// <= hi`, with that `s`.
 /// The optimum of a bounded programme lies on a vertex of the feasible
 /// polygon, the intersection of two of its edges, so every pair of the `2 n
 /// + 1` constraint lines (`n` joints) is tried. `(0, 0)` when no point is
@@ -547,7 +600,7 @@ fn lp_row(x: &InstantTorques, i: usize) -> (f64, f64, f64) {
 pub fn max_payload_lp(x: &InstantTorques) -> (f64, f64) {
     // No internal force moves a torque (b = 0, one gripper): the programme
     // is the one-variable one.
-    if x.b.iter().all(|v| *v == 0.0) {
+    if x.b.column(0).iter().all(|v| *v == 0.0) {
         return (max_payload_fixed(x), 0.0);
     }
     let rows = 2 * x.u0.len() + 1;
@@ -577,4 +630,71 @@ pub fn max_payload_lp(x: &InstantTorques) -> (f64, f64) {
         }
     }
     best.map_or((0.0, 0.0), |(m, s)| (m.max(0.0), s))
+}
+
+/// The programme of [`LimitModel::BestInternalForce`] with several internal
+/// forces `s` (three grippers): the largest `m >= 0` for which some `s` keeps
+/// `lo <= u0 + m u1 + b s <= hi`, by the simplex method over
+/// `(m, s+, s-)` (`s = s+ - s-`) from the origin.
+struct InternalForceLp {
+    /// Joints.
+    n: usize,
+    /// Internal forces.
+    k: usize,
+    /// Two rows per joint, `1 + 2 k` variables.
+    simplex: Simplex,
+}
+
+impl InternalForceLp {
+    fn new(n: usize, k: usize) -> InternalForceLp {
+        InternalForceLp {
+            n,
+            k,
+            simplex: Simplex::new(2 * n, 1 + 2 * k),
+        }
+    }
+
+    /// The largest payload at the instant `x`, the internal forces into `s`;
+    /// 0 (and `s = 0`) when `m = 0`, `s = 0` is outside the envelope,
+    /// infinite when nothing bounds it.
+    fn max_payload(&mut self, x: &InstantTorques, s: &mut [f64]) -> f64 {
+        s.fill(0.0);
+        let (n, k) = (self.n, self.k);
+        let rhs = |i: usize| {
+            let j = i / 2;
+            if i % 2 == 0 {
+                x.hi[j] - x.u0[j]
+            } else {
+                x.u0[j] - x.lo[j]
+            }
+        };
+        let scale = (0..2 * n).fold(1.0_f64, |a, i| a.max(rhs(i).abs()));
+        if (0..2 * n).any(|i| rhs(i) < -1e-12 * scale) {
+            return 0.0;
+        }
+        // Row 2 j: u1_j m + b_j (s+ - s-) <= hi_j - u0_j; row 2 j + 1 the
+        // same negated, <= u0_j - lo_j.
+        let a = |i: usize, v: usize| {
+            let j = i / 2;
+            let sign = if i % 2 == 0 { 1.0 } else { -1.0 };
+            sign * if v == 0 {
+                x.u1[j]
+            } else if v <= k {
+                x.b[(j, v - 1)]
+            } else {
+                -x.b[(j, v - 1 - k)]
+            }
+        };
+        let objective = |v: usize| if v == 0 { 1.0 } else { 0.0 };
+        match self.simplex.maximize(a, rhs, objective) {
+            LpOutcome::Unbounded => f64::INFINITY,
+            LpOutcome::Optimal(m) => {
+                let z = self.simplex.x();
+                for (l, sl) in s.iter_mut().enumerate() {
+                    *sl = z[1 + l] - z[1 + k + l];
+                }
+                m.max(0.0)
+            }
+        }
+    }
 }

@@ -6,7 +6,8 @@
 //! forward kinematics and the split `f_i` from its definition (the optimal
 //! one from the KKT system of eqs 43-45 solved by SVD). A single Panda is
 //! checked against the closed form of a point mass at the hand: the robot
-//! with the payload folded into the hand's link.
+//! with the payload folded into the hand's link; the best internal forces of
+//! three grippers against the vertices of their linear programme.
 #![allow(clippy::unwrap_used)]
 
 mod common;
@@ -15,7 +16,7 @@ use common::quintic::Quintic;
 use dlcc::physical_limit::{perfect_tracking_torques, physical_limit, LimitModel, PhysicalLimit};
 use dlcc::rope::Ropes;
 use dlcc::{DlccError, ReferenceSource};
-use nalgebra::{DMatrix, DVector, Matrix3, Vector3, Vector6};
+use nalgebra::{DMatrix, DVector, Matrix3, Matrix4, Vector3, Vector4, Vector6};
 use osmc::DynReference;
 use scout_dyn::{equal_shares, ArmSpec, LoadDistribution, Robot, Share};
 use test_support::robots;
@@ -43,27 +44,30 @@ fn one_panda() -> Robot {
     robots::two_pandas().single_chain(0).unwrap()
 }
 
+/// Pandas with their bases at these `(x, y)` (m), prefixed `a_`, `b_`, ...
+fn pandas(bases: &[(f64, f64)]) -> Robot {
+    let panda = std::fs::read_to_string(robots::data_dir().join("panda.urdf")).unwrap();
+    let prefixes: Vec<String> = (0..bases.len())
+        .map(|i| format!("{}_", (b'a' + i as u8) as char))
+        .collect();
+    let arms: Vec<ArmSpec> = bases
+        .iter()
+        .zip(&prefixes)
+        .map(|(&(x, y), prefix)| ArmSpec {
+            urdf: &panda,
+            prefix,
+            xyz: [x, y, 0.0],
+            rpy: [0.0; 3],
+            end_effector: "panda_hand",
+            locked: &[],
+        })
+        .collect();
+    Robot::compose("pandas", &arms).unwrap().robot
+}
+
 /// Three Pandas whose bases (and so hands) are not on one line.
 fn three_pandas() -> Robot {
-    let panda = std::fs::read_to_string(robots::data_dir().join("panda.urdf")).unwrap();
-    let arm = |prefix, x, y| ArmSpec {
-        urdf: &panda,
-        prefix,
-        xyz: [x, y, 0.0],
-        rpy: [0.0; 3],
-        end_effector: "panda_hand",
-        locked: &[],
-    };
-    Robot::compose(
-        "three_pandas",
-        &[
-            arm("a_", 0.0, 0.5),
-            arm("b_", 0.0, -0.5),
-            arm("c_", 0.5, 0.0),
-        ],
-    )
-    .unwrap()
-    .robot
+    pandas(&[(0.0, 0.5), (0.0, -0.5), (0.5, 0.0)])
 }
 
 /// The reference at `t`.
@@ -380,31 +384,136 @@ fn one_panda_carries_the_whole_payload() {
     }
 }
 
+/// The largest payload at one instant with the best internal forces of
+/// three grippers, from the vertices of the programme in `(m, s_01, s_02,
+/// s_12)`: every four of its constraint planes meet in a point, the best
+/// feasible one is the optimum (the internal forces move the torques in
+/// three independent directions, so the polytope is bounded in `s`).
+fn best_by_vertices(robot: &Robot, r: &DynReference) -> f64 {
+    let (u0, _) = torques(robot, r, 0.0, LimitModel::Optimal);
+    let (u1, _) = torques(robot, r, 1.0, LimitModel::Optimal);
+    let u1 = u1 - &u0;
+    let q = r.q.as_slice();
+    let jac = jacobians(robot, q);
+    let p = hands(robot, q);
+    // f_i = s e, f_j = -s e along each pair's line.
+    let b: Vec<DVector<f64>> = [(0, 1), (0, 2), (1, 2)]
+        .iter()
+        .map(|&(i, j)| {
+            let e = (p[j] - p[i]).normalize();
+            -(jac[i].transpose() * e - jac[j].transpose() * e)
+        })
+        .collect();
+    let mut rows: Vec<(Vector4<f64>, f64)> = Vec::new();
+    for (j, (lo, hi)) in envelope(robot, r).into_iter().enumerate() {
+        let a = Vector4::new(u1[j], b[0][j], b[1][j], b[2][j]);
+        rows.push((a, hi - u0[j]));
+        rows.push((-a, u0[j] - lo));
+    }
+    rows.push((Vector4::new(-1.0, 0.0, 0.0, 0.0), 0.0));
+    let scale = rows.iter().fold(1.0_f64, |a, r| a.max(r.1.abs()));
+    let mut best = f64::NEG_INFINITY;
+    let k = rows.len();
+    for a in 0..k {
+        for b in a + 1..k {
+            for c in b + 1..k {
+                for d in c + 1..k {
+                    let idx = [a, b, c, d];
+                    let m = Matrix4::from_fn(|i, l| rows[idx[i]].0[l]);
+                    let rhs = Vector4::from_fn(|i, _| rows[idx[i]].1);
+                    let Some(x) = m.lu().solve(&rhs) else {
+                        continue;
+                    };
+                    if x[0] > best
+                        && x.iter().all(|v| v.is_finite())
+                        && rows
+                            .iter()
+                            .all(|(a, d)| a.dot(&x) <= d + 1e-9 * scale * (1.0 + x.norm()))
+                    {
+                        best = x[0];
+                    }
+                }
+            }
+        }
+    }
+    best
+}
+
 #[test]
 fn three_pandas_limits_agree_with_independent_torques() {
     let path = quintic::<21>(three_pandas(), 0.4, 1.5);
     let robot = path.robot();
     let load = LoadDistribution::identity(robot);
+    let mut limits = Vec::new();
     for model in [LimitModel::Optimal, LimitModel::Equal] {
         let limit = physical_limit(robot, 0.0, &load, model, &path, STEP).unwrap();
         println!("three Pandas, {model:?}: {limit:?}");
         check_held(&path, model, &limit);
+        limits.push(limit.payload);
     }
-    // The best internal force of three grippers (a 3-dimensional internal
-    // force space) and ropes are refused, naming the key.
+    // The best internal forces: the least over the instants of each
+    // instant's optimum, which the vertices give at the reported instant
+    // and bound from above at others.
+    let best = physical_limit(
+        robot,
+        0.0,
+        &load,
+        LimitModel::BestInternalForce,
+        &path,
+        STEP,
+    )
+    .unwrap();
+    println!("three Pandas, best internal forces: {best:?}");
+    assert!(best.payload >= limits[0] - 1e-9 && best.payload >= limits[1] - 1e-9);
+    let at = best_by_vertices(robot, &reference_at(&path, best.t));
+    assert!(
+        (at - best.payload).abs() <= 1e-6 * best.payload,
+        "{at} vs {best:?}"
+    );
+    for t in [0.0, 0.3, 0.6, 0.9, 1.2, 1.5] {
+        let m = best_by_vertices(robot, &reference_at(&path, t));
+        assert!(m >= best.payload * (1.0 - 1e-6), "t = {t}: {m} < {best:?}");
+    }
+}
+
+/// Ropes on three grippers and the best internal forces of four are
+/// refused, naming the key.
+#[test]
+fn unsupported_gripper_counts_are_errors_naming_the_attachment() {
+    let path = quintic::<21>(three_pandas(), 0.4, 1.5);
+    let robot = path.robot();
+    let load = LoadDistribution::identity(robot);
     let ropes = Ropes::new(0.2, [Vector3::zeros(); 2]).unwrap();
-    for model in [LimitModel::BestInternalForce, LimitModel::Ropes(ropes)] {
-        let e = physical_limit(robot, 0.0, &load, model, &path, STEP).unwrap_err();
-        assert!(
-            matches!(e, DlccError::UnsupportedGrippers { grippers: 3, .. }),
-            "{e:?}"
-        );
-        let text = e.to_string();
-        assert!(
-            text.contains("payload.attachment") && text.contains("3 grippers"),
-            "{text}"
-        );
-    }
+    let e = physical_limit(robot, 0.0, &load, LimitModel::Ropes(ropes), &path, STEP).unwrap_err();
+    assert!(
+        matches!(e, DlccError::UnsupportedGrippers { grippers: 3, .. }),
+        "{e:?}"
+    );
+    let text = e.to_string();
+    assert!(
+        text.contains("payload.attachment") && text.contains("3 grippers"),
+        "{text}"
+    );
+    let four = quintic::<28>(
+        pandas(&[(0.0, 0.5), (0.0, -0.5), (0.5, 0.0), (-0.5, 0.0)]),
+        0.4,
+        1.5,
+    );
+    let load = LoadDistribution::identity(four.robot());
+    let e = physical_limit(
+        four.robot(),
+        0.0,
+        &load,
+        LimitModel::BestInternalForce,
+        &four,
+        STEP,
+    )
+    .unwrap_err();
+    assert!(
+        matches!(e, DlccError::UnsupportedGrippers { grippers: 4, .. }),
+        "{e:?}"
+    );
+    assert!(e.to_string().contains("payload.attachment"), "{e}");
 }
 
 /// The equal split of `N` grippers: `N` equal forces that add up to the
