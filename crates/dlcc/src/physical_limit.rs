@@ -591,12 +591,12 @@ fn lp_row(x: &InstantTorques, i: usize) -> (f64, f64, f64) {
 
 /// The two-variable linear programme of [`LimitModel::BestInternalForce`]
 /// (two grippers: one internal force, the first column of `b`): the largest
-/// `m >= 0` for which some internal force `s` keeps `lo <= u0 + m u1 + s b
-/// <= hi`, with that `s`.
-/// The optimum of a bounded programme lies on a vertex of the feasible
-/// polygon, the intersection of two of its edges, so every pair of the `2 n
-/// + 1` constraint lines (`n` joints) is tried. `(0, 0)` when no point is
-/// feasible (the motors cannot even track without a payload).
+/// `m >= 0` for which some internal force `s` keeps
+/// `lo <= u0 + m u1 + s b <= hi`, with that `s`. The optimum of a bounded
+/// programme lies on a vertex of the feasible polygon, the intersection of
+/// two of its edges, so every pair of the `2 n + 1` constraint lines (`n`
+/// joints) is tried. `(0, 0)` when no point is feasible (the motors cannot
+/// even track without a payload).
 pub fn max_payload_lp(x: &InstantTorques) -> (f64, f64) {
     // No internal force moves a torque (b = 0, one gripper): the programme
     // is the one-variable one.
