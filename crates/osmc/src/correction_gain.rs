@@ -91,14 +91,15 @@ impl<J: Dim> CorrectionWork<J>
 where
     DefaultAllocator: nalgebra::allocator::Allocator<J> + nalgebra::allocator::Allocator<J, J>,
 {
-    /// The scratch for `n` joints.
-    pub fn new(n: usize) -> Self {
+    /// The scratch for `n` joints in the layout's joint `blocks`
+    /// (`Layout::joint_blocks`).
+    pub fn new(n: usize, blocks: &[Vec<usize>]) -> Self {
         let j = J::from_usize(n);
         CorrectionWork {
             load: OVector::zeros_generic(j, U1),
             nu: OVector::zeros_generic(j, U1),
             mk: OMatrix::zeros_generic(j, j),
-            product: crate::product::Product::new(n),
+            product: crate::product::Product::new(n, blocks),
         }
     }
 }

@@ -82,6 +82,9 @@ where
     split: LoadSplit,
     payload: Payload,
     R_inv: OMatrix<f64, J, J>,
+    /// True when `R^-1` is diagonal (Table IV's weights): `M^-1 R^-1` is
+    /// then a scaling of `M^-1`'s columns.
+    R_inv_diagonal: bool,
     /// `M^-1` by the layout's joint blocks.
     inverse: SpdInverse,
     /// Geometric Jacobians (6 x n) of the end effectors.
@@ -172,17 +175,19 @@ where
         for i in 0..n {
             A[(i, n + i)] = 1.0;
         }
+        let blocks = layout.joint_blocks();
         Ok(NominalModelOf {
-            inverse: SpdInverse::new(layout.joint_blocks()),
+            product: Product::new(n, &blocks),
+            inverse: SpdInverse::new(blocks),
             layout,
             robot,
             data,
             load,
             split: LoadSplit::Optimal,
             payload,
+            R_inv_diagonal: (0..n).all(|c| (0..n).all(|r| r == c || R_inv[(r, c)] == 0.0)),
             R_inv: (&R_inv + R_inv.transpose()) * 0.5,
             jacobians: vec![OMatrix::<f64, U6, J>::zeros_generic(U6, j); arms],
-            product: Product::new(n),
             w: jj(),
             w2: jj(),
             v: jv(),
@@ -282,7 +287,16 @@ where
         // A_22 = -M^-1 (C + B_v), B_2 = M^-1, S_22 = M^-1 R^-1 M^-1
         // (symmetrised); the other blocks are fixed from construction.
         self.product.mul_into(&st.M_inv, &st.C_v, &mut self.w);
-        self.product.mul_into(&st.M_inv, &self.R_inv, &mut self.w2);
+        if self.R_inv_diagonal {
+            for c in 0..n {
+                let r_c = self.R_inv[(c, c)];
+                for r in 0..n {
+                    self.w2[(r, c)] = st.M_inv[(r, c)] * r_c;
+                }
+            }
+        } else {
+            self.product.mul_into(&st.M_inv, &self.R_inv, &mut self.w2);
+        }
         for c in 0..n {
             for r in 0..n {
                 st.A[(n + r, n + c)] = -self.w[(r, c)];

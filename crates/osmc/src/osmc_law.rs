@@ -64,7 +64,7 @@ impl<J: Dim, X: StateDim> Work<J, X>
 where
     DefaultAllocator: LawAlloc<J, X>,
 {
-    fn new(n: usize) -> Self {
+    fn new(n: usize, blocks: &[Vec<usize>]) -> Self {
         let (j, x) = (J::from_usize(n), X::from_usize(2 * n));
         let jv = || OVector::<f64, J>::zeros_generic(j, U1);
         Work {
@@ -81,7 +81,7 @@ where
             clipped: jv(),
             K22: OMatrix::zeros_generic(j, j),
             K22_inv: OMatrix::zeros_generic(j, j),
-            correction: CorrectionWork::new(n),
+            correction: CorrectionWork::new(n, blocks),
         }
     }
 }
@@ -150,14 +150,15 @@ where
         let (layout, nominal, gains) = law_parts(robot, settings, settings.horizon)?;
         let n = layout.inputs();
         let z = OVector::<f64, J>::zeros_generic(J::from_usize(n), U1);
+        let blocks = layout.joint_blocks();
         Ok(OsmcOf {
-            k22_inverse: SpdInverse::new(layout.joint_blocks()),
+            work: Work::new(n, &blocks),
+            k22_inverse: SpdInverse::new(blocks),
             nominal,
             gains,
             switching: settings.switching,
             eta: settings.eta.clone(),
             bounds: settings.uncertainty.clone(),
-            work: Work::new(n),
             diagnostics: OsmcDiagnosticsOf {
                 s: z.clone(),
                 u_n: z.clone(),

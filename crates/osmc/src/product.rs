@@ -3,27 +3,47 @@
 //! of dynamic-size matrices packs its operands into buffers it allocates
 //! on each call, which a control step must not do.
 //!
-//! The joint matrices of independent arms are block diagonal (`M^-1`,
-//! `C + B_v`, a diagonal `R^-1`, `K_22` of a split Riccati problem), so at
-//! dynamic sizes the product runs over the rows where `B`'s column is
-//! non-zero, skips zero factors, and runs each column axpy over the rows
-//! where `A`'s column is non-zero: for two 7-joint arms a quarter of the
-//! dense work. The fixed sizes (the Scout's
+//! The joint matrices of independent arms are block diagonal over the
+//! layout's joint blocks (`M^-1`, `C + B_v`, a diagonal `R^-1`, `K_22` of a
+//! split Riccati problem), so at dynamic sizes a product of two such
+//! matrices runs one dense product per block: for two 7-joint arms a
+//! quarter of the dense work. Other factors (a coupled gain, a torso)
+//! take the general sparse loop, which runs over the rows where `B`'s
+//! column is non-zero, skips zero factors, and runs each column axpy over
+//! the rows where `A`'s column is non-zero. The fixed sizes (the Scout's
 //! 6 joints) keep the dense loop.
 
 use nalgebra::{DefaultAllocator, Dim, OMatrix};
 
-/// The workspace of [`Product::mul_into`]: the non-zero row range of each
-/// column of the left factor.
+/// The workspace of [`Product::mul_into`]: the layout's joint blocks and
+/// the non-zero row range of each column of the left factor.
 #[derive(Debug, Clone)]
 pub(crate) struct Product {
+    /// The joint blocks as index ranges `lo..hi`, when there are several
+    /// and each is a run of consecutive joints (else empty).
+    blocks: Vec<(usize, usize)>,
     ranges: Vec<(usize, usize)>,
 }
 
 impl Product {
-    /// The workspace for `n x n` products.
-    pub(crate) fn new(n: usize) -> Self {
+    /// The workspace for `n x n` products of matrices that are usually
+    /// block diagonal over `blocks` (a partition of `0..n`, as
+    /// `Layout::joint_blocks`).
+    pub(crate) fn new(n: usize, blocks: &[Vec<usize>]) -> Self {
+        let runs: Option<Vec<(usize, usize)>> = blocks
+            .iter()
+            .map(|b| {
+                let (&lo, &last) = (b.first()?, b.last()?);
+                (last + 1 - lo == b.len()).then_some((lo, last + 1))
+            })
+            .collect();
+        let covered: usize = blocks.iter().map(Vec::len).sum();
+        let blocks = match runs {
+            Some(r) if r.len() > 1 && covered == n => r,
+            _ => Vec::new(),
+        };
         Product {
+            blocks,
             ranges: vec![(0, 0); n],
         }
     }
@@ -42,6 +62,12 @@ impl Product {
             return mul_into(a, b, out);
         }
         let (a, b, out) = (a.as_slice(), b.as_slice(), out.as_mut_slice());
+        if !self.blocks.is_empty()
+            && block_diagonal(a, n, &self.blocks)
+            && block_diagonal(b, n, &self.blocks)
+        {
+            return block_mul(a, b, n, &self.blocks, out);
+        }
         for (k, range) in self.ranges.iter_mut().enumerate() {
             *range = nonzero_range(&a[k * n..(k + 1) * n]);
         }
@@ -57,6 +83,36 @@ impl Product {
                     continue;
                 }
                 for (o, x) in col[lo..hi].iter_mut().zip(&a[k * n + lo..k * n + hi]) {
+                    *o += x * bk;
+                }
+            }
+        }
+    }
+}
+
+/// True when the column-major `n x n` `m` is zero outside the diagonal
+/// blocks `lo..hi x lo..hi` of `blocks`.
+fn block_diagonal(m: &[f64], n: usize, blocks: &[(usize, usize)]) -> bool {
+    blocks.iter().all(|&(lo, hi)| {
+        (lo..hi).all(|j| {
+            let col = &m[j * n..(j + 1) * n];
+            col[..lo].iter().chain(&col[hi..]).all(|x| *x == 0.0)
+        })
+    })
+}
+
+/// `out = a b` for `a`, `b` block diagonal over `blocks`: each block's
+/// columns `out_j = sum_k a_k b_kj` over the block's rows, in increasing
+/// `k`; zero outside the blocks.
+fn block_mul(a: &[f64], b: &[f64], n: usize, blocks: &[(usize, usize)], out: &mut [f64]) {
+    for &(lo, hi) in blocks {
+        for j in lo..hi {
+            let col = &mut out[j * n..(j + 1) * n];
+            col.fill(0.0);
+            let col = &mut col[lo..hi];
+            for k in lo..hi {
+                let bk = b[j * n + k];
+                for (o, x) in col.iter_mut().zip(&a[k * n + lo..k * n + hi]) {
                     *o += x * bk;
                 }
             }
@@ -135,13 +191,20 @@ mod tests {
                 dense[(i, j)]
             }
         });
-        let mut w = super::Product::new(n);
-        for a in [&dense, &block, &holes] {
-            for b in [&dense, &block, &holes] {
-                let mut c = DMatrix::from_element(n, n, f64::NAN);
-                w.mul_into(a, b, &mut c);
-                let err = (&c - naive(a, b)).abs().max();
-                assert!(err < 1e-13, "|A B - naive| = {err:e}");
+        // The blocks of the layout (0..3, 3..7), and none.
+        let blocks = [vec![0, 1, 2], vec![3, 4, 5, 6]];
+        let all = [(0..n).collect::<Vec<_>>()];
+        for mut w in [
+            super::Product::new(n, &blocks),
+            super::Product::new(n, &all),
+        ] {
+            for a in [&dense, &block, &holes] {
+                for b in [&dense, &block, &holes] {
+                    let mut c = DMatrix::from_element(n, n, f64::NAN);
+                    w.mul_into(a, b, &mut c);
+                    let err = (&c - naive(a, b)).abs().max();
+                    assert!(err < 1e-13, "|A B - naive| = {err:e}");
+                }
             }
         }
     }

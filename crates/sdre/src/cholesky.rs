@@ -36,7 +36,11 @@ impl SizedKernel for Cholesky<'_> {
 }
 
 /// Right-looking column Cholesky: every inner loop runs down a contiguous
-/// column.
+/// column. A trailing column whose factor `L[k, j]` is zero is left as it
+/// is: the matrices tested are often sparse (`S = B R^-1 B'` is zero in
+/// its position rows, block diagonal for independent arms), and their
+/// factors keep most of those zeros. A NaN or infinite factor is never
+/// skipped, so it still reaches its own column's pivot.
 #[inline(always)]
 fn cholesky_kernel(a: &mut [f64], n: usize) -> bool {
     for j in 0..n {
@@ -55,6 +59,9 @@ fn cholesky_kernel(a: &mut [f64], n: usize) -> bool {
         for (k, col) in rest.chunks_exact_mut(n).enumerate() {
             let k = j + 1 + k;
             let f = lj[k];
+            if f == 0.0 {
+                continue;
+            }
             for i in k..n {
                 col[i] -= lj[i] * f;
             }
