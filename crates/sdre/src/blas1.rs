@@ -54,6 +54,20 @@ where
     }
 }
 
+/// Copy the lower triangle of `m` onto its upper triangle (`m` becomes the
+/// symmetric matrix its lower triangle stands for).
+pub(crate) fn mirror_lower<D: StateDim>(m: &mut Mat<D>)
+where
+    DefaultAllocator: StateAlloc<D>,
+{
+    let n = m.nrows();
+    for j in 0..n {
+        for i in 0..j {
+            m[(i, j)] = m[(j, i)];
+        }
+    }
+}
+
 /// 1-norm (largest column sum of absolute values) of a column-major `n x n` slice.
 pub(crate) fn norm1_slice(a: &[f64], n: usize) -> f64 {
     let mut best = 0.0f64;

@@ -5,9 +5,10 @@
 //!
 //! Like Pinocchio's `Model`/`Data` split, a [`CareSolver`] is made once per
 //! control loop and owns every temporary; for a fixed size (`Const<12>`) a
-//! solve then allocates nothing (the only heap buffer, the 2n x 2n
-//! Hamiltonian used for the shift estimate, is allocated in `new`). Every
-//! answer passes the checks of `verify.rs` before it is returned.
+//! solve then allocates nothing (the 2n x 2n Hamiltonian used for the
+//! shift estimate is allocated in `new`; the buffers of the ordered Schur
+//! method, the fallback, on its first use). Every answer passes the checks
+//! of `verify.rs` before it is returned.
 
 #![allow(non_snake_case)]
 
@@ -99,7 +100,8 @@ where
     settings: Settings,
     n: usize,
     sda: SdaWork<D>,
-    ham: HamiltonianWork,
+    /// The ordered Schur method's buffers, allocated on its first use.
+    ham: Option<HamiltonianWork>,
     pub(crate) nk: NkWork<D>,
     pub(crate) K: Mat<D>,
     pub(crate) warm: bool,
@@ -176,7 +178,7 @@ where
             settings,
             n,
             sda: SdaWork::new(n),
-            ham: HamiltonianWork::new(n),
+            ham: None,
             nk: NkWork::new(n)?,
             K: Mat::<D>::zeros_generic(d, d),
             warm: false,
@@ -509,14 +511,9 @@ where
     /// The ordered Schur method, Newton-refined like the SDA's answer, verified.
     fn schur_cold(&mut self, p: &RiccatiProblem<D>) -> Result<CareReport> {
         let st = self.settings;
-        care_schur(
-            &p.A,
-            &p.S,
-            &p.Q,
-            st.axis_margin,
-            &mut self.ham,
-            &mut self.kw,
-        )?;
+        let n = self.n;
+        let ham = self.ham.get_or_insert_with(|| HamiltonianWork::new(n));
+        care_schur(&p.A, &p.S, &p.Q, st.axis_margin, ham, &mut self.kw)?;
         self.refine_and_verify(p, 0.0, (CareMethod::Schur, 0, None))
     }
 

@@ -61,7 +61,8 @@ use crate::decoupling::Blocks;
 use crate::descriptor::invert_descriptor;
 use crate::dims::{InputAlloc, Mat, StateAlloc, StateDim};
 use crate::error::{Result, SdreError};
-use crate::hewer::{dare_residual_into, hewer, DareData, DareTerms, HewerWork};
+use crate::gemm::{is_dynamic, mat_ref, product_into};
+use crate::hewer::{dare_residual_into, hewer, mul_bk, DareData, DareTerms, HewerWork};
 use crate::lu::{lu_factor, lu_solve};
 use crate::sda::{doubling, start_discrete, SdaWork};
 use crate::settings::Settings;
@@ -104,7 +105,16 @@ where
     /// `E^-1 A`, `E^-1 B` (`A`, `B` without `E`).
     Ar: Mat<D>,
     Br: OMatrix<f64, D, M>,
-    standard: Option<Standard<D>>,
+    /// The Cholesky factor of `R` when `R > 0` (the standard form's
+    /// reduction, refreshed in place by [`Self::set_pair`]).
+    chol_r: Option<Cholesky<f64, M>>,
+    /// `R^-1 B~'` and `R^-1 S'` (`m x n`) of the last reduction.
+    rib: OMatrix<f64, M, D>,
+    ris: OMatrix<f64, M, D>,
+    /// The standard form (its matrices kept for reuse when it does not apply).
+    standard: Standard<D>,
+    /// Whether `standard` holds the standard form of the current pair.
+    has_standard: bool,
 }
 
 impl<D: StateDim, M: Dim> DareProblem<D, M>
@@ -151,6 +161,8 @@ where
         let mut Qs = Q.clone();
         symmetrize(&mut Qs);
         let Rs = symmetrised(R);
+        let chol_r = Cholesky::new(Rs.clone());
+        let rib = B.transpose();
         let mut p = Self {
             A: A.clone(),
             B: B.clone(),
@@ -161,7 +173,16 @@ where
             Einv,
             Ar: A.clone(),
             Br: B.clone(),
-            standard: None,
+            chol_r,
+            ris: rib.clone(),
+            rib,
+            standard: Standard {
+                F: A.clone(),
+                G: A.clone(),
+                H: A.clone(),
+                shift: 0.0,
+            },
+            has_standard: false,
         };
         p.reduce();
         Ok(p)
@@ -169,7 +190,9 @@ where
 
     /// Replace `A` and `B` (the SDC pair of a discrete-time SDRE loop),
     /// keeping `Q`, `R`, `S`, `E`. Checks shapes and finiteness; on error
-    /// the problem is unchanged.
+    /// the problem is unchanged. With `R > 0` (a control loop's weights)
+    /// this allocates nothing: the reductions are written into the
+    /// problem's own matrices.
     pub fn set_pair(&mut self, A: &Mat<D>, B: &OMatrix<f64, D, M>) -> Result<()> {
         let (n, m) = (self.n(), self.m());
         check_shape("A", A, n, n)?;
@@ -186,30 +209,65 @@ where
     fn reduce(&mut self) {
         match &self.Einv {
             Some((Ei, _)) => {
-                self.Ar = Ei * &self.A;
-                self.Br = Ei * &self.B;
+                Ei.mul_to(&self.A, &mut self.Ar);
+                Ei.mul_to(&self.B, &mut self.Br);
             }
             None => {
                 self.Ar.copy_from(&self.A);
                 self.Br.copy_from(&self.B);
             }
         }
-        self.standard = standard_form(&self.Ar, &self.Br, &self.Q, &self.R, self.S.as_ref(), 0.0)
-            .or_else(|| {
-                // R not positive definite: the shifted equation (module docs).
-                let p = fro(self.Q.as_slice());
-                let p = if p > 0.0 && p.is_finite() { p } else { 1.0 };
-                let Rh = &self.R + self.Br.tr_mul(&self.Br) * p;
-                let mut Sh = self.Ar.tr_mul(&self.Br) * p;
-                if let Some(S) = &self.S {
-                    Sh += S;
-                }
-                let mut Qh = &self.Q + self.Ar.tr_mul(&self.Ar) * p;
-                for i in 0..self.Q.nrows() {
-                    Qh[(i, i)] -= p;
-                }
-                standard_form(&self.Ar, &self.Br, &Qh, &Rh, Some(&Sh), p)
-            });
+        self.has_standard = match &self.chol_r {
+            Some(chol) => standard_form_into(
+                chol,
+                StandardData {
+                    A: &self.Ar,
+                    B: &self.Br,
+                    Q: &self.Q,
+                    S: self.S.as_ref(),
+                },
+                (&mut self.rib, &mut self.ris),
+                &mut self.standard,
+            ),
+            None => false,
+        };
+        if self.has_standard {
+            self.standard.shift = 0.0;
+            return;
+        }
+        // R not positive definite (or the form not finite): the shifted
+        // equation (module docs), rare enough to allocate its matrices.
+        let p = fro(self.Q.as_slice());
+        let p = if p > 0.0 && p.is_finite() { p } else { 1.0 };
+        let Rh = &self.R + self.Br.tr_mul(&self.Br) * p;
+        let mut Sh = self.Ar.tr_mul(&self.Br) * p;
+        if let Some(S) = &self.S {
+            Sh += S;
+        }
+        let mut Qh = &self.Q + self.Ar.tr_mul(&self.Ar) * p;
+        for i in 0..self.Q.nrows() {
+            Qh[(i, i)] -= p;
+        }
+        self.has_standard = match Cholesky::new(symmetrised(&Rh)) {
+            Some(chol) => standard_form_into(
+                &chol,
+                StandardData {
+                    A: &self.Ar,
+                    B: &self.Br,
+                    Q: &Qh,
+                    S: Some(&Sh),
+                },
+                (&mut self.rib, &mut self.ris),
+                &mut self.standard,
+            ),
+            None => false,
+        };
+        self.standard.shift = p;
+    }
+
+    /// The standard form, when it applies.
+    fn standard(&self) -> Option<&Standard<D>> {
+        self.has_standard.then_some(&self.standard)
     }
 
     /// The data of the `E`-free equation in `Y = E' X E`.
@@ -257,35 +315,57 @@ where
     }
 }
 
-/// The standard symplectic form of the DARE of `(A, B, Q, R, S)` when
-/// `R > 0` (Cholesky), for the unknown `Y - shift I`.
-fn standard_form<D: StateDim, M: Dim>(
-    A: &Mat<D>,
-    B: &OMatrix<f64, D, M>,
-    Q: &Mat<D>,
-    R: &OMatrix<f64, M, M>,
-    S: Option<&OMatrix<f64, D, M>>,
-    shift: f64,
-) -> Option<Standard<D>>
+/// The matrices a standard form is computed from (`R` by its Cholesky factor).
+struct StandardData<'a, D: StateDim, M: Dim>
 where
     DefaultAllocator: StateAlloc<D> + InputAlloc<D, M>,
 {
-    let chol = Cholesky::new(symmetrised(R))?;
-    let RiBt = chol.solve(&B.transpose());
-    let mut G = B * RiBt;
-    symmetrize(&mut G);
-    let (F, H) = match S {
+    A: &'a Mat<D>,
+    B: &'a OMatrix<f64, D, M>,
+    Q: &'a Mat<D>,
+    S: Option<&'a OMatrix<f64, D, M>>,
+}
+
+/// The standard symplectic form of the DARE of `(A, B, Q, R, S)` with
+/// `R = L L'` (`chol`) into `out` (`F`, `G`, `H`; the shift is the
+/// caller's): `G = B R^-1 B'`, `F = A - B R^-1 S'`, `H = Q - S R^-1 S'`.
+/// `rib`, `ris` (`m x n`) receive `R^-1 B'` and `R^-1 S'`. No allocation.
+/// False when a matrix of the form is not finite.
+fn standard_form_into<D: StateDim, M: Dim>(
+    chol: &Cholesky<f64, M>,
+    d: StandardData<'_, D, M>,
+    (rib, ris): (&mut OMatrix<f64, M, D>, &mut OMatrix<f64, M, D>),
+    out: &mut Standard<D>,
+) -> bool
+where
+    DefaultAllocator: StateAlloc<D> + InputAlloc<D, M>,
+{
+    d.B.transpose_to(rib);
+    chol.solve_mut(rib);
+    mul_bk(d.B, rib, &mut out.G);
+    symmetrize(&mut out.G);
+    match d.S {
         Some(S) => {
-            let RiSt = chol.solve(&S.transpose());
-            let F = A - B * &RiSt;
-            let mut H = Q - S * RiSt;
-            symmetrize(&mut H);
-            (F, H)
+            S.transpose_to(ris);
+            chol.solve_mut(ris);
+            mul_bk(d.B, ris, &mut out.F);
+            for (f, a) in out.F.as_mut_slice().iter_mut().zip(d.A.as_slice()) {
+                *f = a - *f;
+            }
+            mul_bk(S, ris, &mut out.H);
+            for (h, q) in out.H.as_mut_slice().iter_mut().zip(d.Q.as_slice()) {
+                *h = q - *h;
+            }
+            symmetrize(&mut out.H);
         }
-        None => (A.clone(), Q.clone()),
-    };
-    let ok = [&F, &G, &H].iter().all(|m| m.iter().all(|x| x.is_finite()));
-    ok.then_some(Standard { F, G, H, shift })
+        None => {
+            out.F.copy_from(d.A);
+            out.H.copy_from(d.Q);
+        }
+    }
+    [&out.F, &out.G, &out.H]
+        .iter()
+        .all(|m| m.iter().all(|x| x.is_finite()))
 }
 
 /// Which method produced a DARE solution.
@@ -388,9 +468,11 @@ where
     best: Mat<D>,
     kept: Mat<D>,
     scratch: Mat<D>,
-    /// `B~ K` and `X = E^-T Y E^-1`.
+    /// `B~ K` and `X = E^-T Y E^-1` (scratch of the certificate before).
     bk: Mat<D>,
     X: Mat<D>,
+    /// `R K` (`m x n`) of the certificate.
+    rk: OMatrix<f64, M, D>,
     terms: DareTerms<D, M>,
     /// The doubling of independent subsystems (`decoupling.rs`).
     split: Blocks<SubSda>,
@@ -457,6 +539,7 @@ where
             scratch: z.clone(),
             bk: z.clone(),
             X: z,
+            rk: OMatrix::<f64, M, D>::zeros_generic(M::from_usize(m), d),
             terms: DareTerms::new(n, m),
             split: Blocks::new(n),
             piv: vec![0; m],
@@ -600,7 +683,7 @@ where
         let d = p.reduced();
         // SDA on the standard form.
         let mut sda_result: Option<Result<DareReport>> = None;
-        if let Some(std) = &p.standard {
+        if let Some(std) = p.standard() {
             let r = self.double(std).and_then(|iters| {
                 let asym = asymmetry(&self.Y);
                 symmetrize(&mut self.Y);
@@ -635,7 +718,7 @@ where
             (_, Ok(b)) => Ok(b),
             (sda, Err(schur_err)) => {
                 // The pair whose modes decide (the shifted form's H is not Q's).
-                let (A, S, Q) = match &p.standard {
+                let (A, S, Q) = match p.standard() {
                     Some(std) if std.shift == 0.0 => (&std.F, &std.G, &std.H),
                     _ => {
                         self.scratch = &p.Br * p.Br.transpose();
@@ -812,18 +895,27 @@ where
     fn certify(&mut self, d: &DareData<'_, D, M>, scale: f64) -> Result<DiscreteStability> {
         let n = self.n;
         let K = &self.terms.K;
-        d.B.mul_to(K, &mut self.bk);
+        mul_bk(d.B, K, &mut self.bk);
         let margin = circle_margin(self.settings.axis_margin, fro(self.bk.as_slice()));
         // W = Q + K'RK - S K - K'S' - res, in `X` (scratch), from K.
-        let rk = d.R * K;
-        let mut W = K.tr_mul(&rk);
-        if let Some(S) = d.S {
-            let sk = S * K;
-            W -= &sk;
-            W -= sk.transpose();
+        if is_dynamic::<D>() {
+            product_into(&mut self.rk, mat_ref(d.R), mat_ref(K));
+            product_into(&mut self.X, mat_ref(K).transpose(), mat_ref(&self.rk));
+        } else {
+            d.R.mul_to(K, &mut self.rk);
+            K.tr_mul_to(&self.rk, &mut self.X);
         }
-        W += d.Q;
-        W -= &self.terms.res;
+        if let Some(S) = d.S {
+            mul_bk(S, K, &mut self.scratch);
+            for j in 0..n {
+                for i in 0..n {
+                    self.X[(i, j)] = self.X[(i, j)] - self.scratch[(i, j)] - self.scratch[(j, i)];
+                }
+            }
+        }
+        self.X += d.Q;
+        self.X -= &self.terms.res;
+        let W = &self.X;
         self.scratch.copy_from(&self.Y);
         if cholesky_in_place(self.scratch.as_mut_slice(), n) {
             let shrink = 1.0 - (1.0 - margin) * (1.0 - margin);

@@ -63,6 +63,75 @@ pub(crate) fn gemm<D: StateDim>(
     });
 }
 
+/// The lower triangle (diagonal included) of [`gemm`]'s result, for a
+/// product known to be symmetric: faer's triangular product, about half
+/// the work; the strictly upper triangle of `dst` is left as it was (see
+/// [`crate::blas1::mirror_lower`]). For the blocked sizes (no fixed-size
+/// kernel: the rounding of the control loop's sizes stays [`gemm`]'s).
+pub(crate) fn gemm_lower<D: StateDim>(
+    dst: &mut Mat<D>,
+    accum: Accum,
+    a: &Mat<D>,
+    ta: Op,
+    b: &Mat<D>,
+    tb: Op,
+    alpha: f64,
+) where
+    DefaultAllocator: StateAlloc<D>,
+{
+    use faer::linalg::matmul::triangular::{matmul, BlockStructure};
+    let n = a.nrows();
+    let (a, b) = (view(a.as_slice(), n, ta), view(b.as_slice(), n, tb));
+    let c = faer::MatMut::from_column_major_slice_mut(&mut dst.as_mut_slice()[..n * n], n, n);
+    let accum = match accum {
+        Accum::Replace => faer::Accum::Replace,
+        Accum::Add => faer::Accum::Add,
+    };
+    matmul(
+        c,
+        BlockStructure::TriangularLower,
+        accum,
+        a,
+        BlockStructure::Rectangular,
+        b,
+        BlockStructure::Rectangular,
+        alpha,
+        faer::Par::Seq,
+    );
+}
+
+/// True for a dynamic dimension: the products of [`product_into`] run
+/// faer's kernel there (nalgebra's dynamic-size product allocates its
+/// packing buffers on every call), nalgebra's fixed-size product otherwise.
+pub(crate) fn is_dynamic<N: nalgebra::Dim>() -> bool {
+    N::try_to_usize().is_none()
+}
+
+/// A faer view of a (column-major, contiguous) nalgebra matrix.
+pub(crate) fn mat_ref<R: nalgebra::Dim, C: nalgebra::Dim>(
+    m: &nalgebra::OMatrix<f64, R, C>,
+) -> faer::MatRef<'_, f64>
+where
+    DefaultAllocator: nalgebra::allocator::Allocator<R, C>,
+{
+    faer::MatRef::from_column_major_slice(m.as_slice(), m.nrows(), m.ncols())
+}
+
+/// `dst = a b` for faer views of any compatible shapes (single-threaded,
+/// no allocation): the rectangular products of the DARE (`n x m` by
+/// `m x n` and back) on dynamic sizes.
+pub(crate) fn product_into<R: nalgebra::Dim, C: nalgebra::Dim>(
+    dst: &mut nalgebra::OMatrix<f64, R, C>,
+    a: faer::MatRef<'_, f64>,
+    b: faer::MatRef<'_, f64>,
+) where
+    DefaultAllocator: nalgebra::allocator::Allocator<R, C>,
+{
+    let (r, c) = (dst.nrows(), dst.ncols());
+    let dst = faer::MatMut::from_column_major_slice_mut(dst.as_mut_slice(), r, c);
+    faer::linalg::matmul::matmul(dst, faer::Accum::Replace, a, b, 1.0, faer::Par::Seq);
+}
+
 /// `dst = a b` for upper quasi-triangular `a`, `b` with the same 2x2-block
 /// structure (no two consecutive non-zero subdiagonal entries), so the
 /// product has it too: only `a[i, k] b[k, j]` with `i - 1 <= k <= j + 1`

@@ -24,6 +24,7 @@
 use crate::blas1::{fro, symmetrize};
 use crate::dims::{InputAlloc, Mat, StateAlloc, StateDim};
 use crate::error::{Result, SdreError};
+use crate::gemm::{is_dynamic, mat_ref, product_into};
 use crate::lu::{lu_factor, lu_solve};
 use crate::stein::SteinSolver;
 use nalgebra::{DefaultAllocator, Dim, OMatrix};
@@ -99,10 +100,17 @@ where
     let m = d.B.ncols();
     let n = d.A.nrows();
     // btx = B' X, gm = R + B' X B, N = B' X A + S'
-    d.B.tr_mul_to(X, &mut w.btx);
-    w.btx.mul_to(d.B, &mut w.gm);
+    let dynamic = is_dynamic::<D>();
+    if dynamic {
+        product_into(&mut w.btx, mat_ref(d.B).transpose(), mat_ref(X));
+        product_into(&mut w.gm, mat_ref(&w.btx), mat_ref(d.B));
+        product_into(&mut w.N, mat_ref(&w.btx), mat_ref(d.A));
+    } else {
+        d.B.tr_mul_to(X, &mut w.btx);
+        w.btx.mul_to(d.B, &mut w.gm);
+        w.btx.mul_to(d.A, &mut w.N);
+    }
     w.gm += d.R;
-    w.btx.mul_to(d.A, &mut w.N);
     if let Some(S) = d.S {
         for j in 0..n {
             for i in 0..m {
@@ -123,9 +131,15 @@ where
         lu_solve(w.gm.as_slice(), &w.piv, w.K.as_mut_slice(), m, n);
     }
     // quad = N' K, t = X A, res = A' t - X - quad + Q
-    w.N.tr_mul_to(&w.K, &mut w.quad);
-    X.mul_to(d.A, &mut w.t);
-    d.A.tr_mul_to(&w.t, &mut w.res);
+    if dynamic {
+        product_into(&mut w.quad, mat_ref(&w.N).transpose(), mat_ref(&w.K));
+        product_into(&mut w.t, mat_ref(X), mat_ref(d.A));
+        product_into(&mut w.res, mat_ref(d.A).transpose(), mat_ref(&w.t));
+    } else {
+        w.N.tr_mul_to(&w.K, &mut w.quad);
+        X.mul_to(d.A, &mut w.t);
+        d.A.tr_mul_to(&w.t, &mut w.res);
+    }
     w.axa = fro(w.res.as_slice());
     for ((r, (x, q)), k) in w
         .res
@@ -140,6 +154,22 @@ where
         (fro(d.Q.as_slice()) + w.axa + fro(X.as_slice()) + fro(w.quad.as_slice())).max(1e-300);
     let r = fro(w.res.as_slice()) / scale;
     Ok((if r.is_nan() { f64::INFINITY } else { r }, scale))
+}
+
+/// `dst = B K` (`n x m` by `m x n`): faer's product on dynamic sizes
+/// (see [`is_dynamic`]), nalgebra's on fixed ones.
+pub(crate) fn mul_bk<D: StateDim, M: Dim>(
+    B: &OMatrix<f64, D, M>,
+    K: &OMatrix<f64, M, D>,
+    dst: &mut Mat<D>,
+) where
+    DefaultAllocator: StateAlloc<D> + InputAlloc<D, M>,
+{
+    if is_dynamic::<D>() {
+        product_into(dst, mat_ref(B), mat_ref(K));
+    } else {
+        B.mul_to(K, dst);
+    }
 }
 
 /// Scratch of the Newton iteration.
@@ -213,7 +243,7 @@ where
             break;
         }
         // acl = A - B K
-        d.B.mul_to(&terms.K, &mut w.acl);
+        mul_bk(d.B, &terms.K, &mut w.acl);
         for (a, x) in w.acl.as_mut_slice().iter_mut().zip(d.A.as_slice()) {
             *a = x - *a;
         }

@@ -347,15 +347,32 @@ where
     /// A solver holding the factorisation of `-I` (`n x n`) that splits the
     /// matrices it is later re-factored for: the workspace form.
     pub(crate) fn placeholder(n: usize) -> Result<Self> {
+        // The factorisation of -I written out (U = I, T = -I, no balancing
+        // scale): what `refactor` computes for it, without its O(n^3) passes.
         let d = D::from_usize(n);
-        let mut stable = Mat::<D>::zeros_generic(d, d);
+        let g = d;
+        let mut T = Mat::<D>::zeros_generic(d, d);
+        let mut U = T.clone();
         for i in 0..n {
-            stable[(i, i)] = -1.0;
+            T[(i, i)] = -1.0;
+            U[(i, i)] = 1.0;
         }
-        let mut s = Self::with_decoupling(&stable, false, true)?;
-        s.decouple = true;
-        s.split = Some(Blocks::new(n));
-        Ok(s)
+        Ok(Self {
+            U,
+            Tr: T.clone(),
+            tmp: T.clone(),
+            yt: T.clone(),
+            T,
+            dinv: OVector::from_element_generic(g, U1, 1.0),
+            d: OVector::from_element_generic(g, U1, 1.0),
+            b1: OVector::from_element_generic(g, U1, (0, 0)),
+            b2: OVector::from_element_generic(g, U1, (0, 0)),
+            split: Some(Blocks::new(n)),
+            decouple: true,
+            balancing: true,
+            assembled: true,
+            tr_valid: false,
+        })
     }
 
     fn with_decoupling(A: &Mat<D>, decouple: bool, balancing: bool) -> Result<Self> {

@@ -53,10 +53,6 @@ where
     pub(crate) fn new(n: usize) -> Result<Self> {
         let d = D::from_usize(n);
         let z = Mat::<D>::zeros_generic(d, d);
-        let mut stable = z.clone();
-        for i in 0..n {
-            stable[(i, i)] = -1.0;
-        }
         Ok(Self {
             lyap: LyapunovSolver::placeholder(n)?,
             acl: z.clone(),

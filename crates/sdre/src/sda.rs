@@ -41,10 +41,10 @@
 
 #![allow(non_snake_case)]
 
-use crate::blas1::{fro, symmetrize};
+use crate::blas1::{fro, mirror_lower, symmetrize};
 use crate::dims::{Mat, StateAlloc, StateDim};
 use crate::error::{Result, SdreError};
-use crate::gemm::{gemm, Accum, Op};
+use crate::gemm::{gemm, gemm_lower, Accum, Op};
 use crate::lu::{invert, ln_abs_det, lu_factor, lu_inverse, lu_solve};
 use nalgebra::{DefaultAllocator, OVector, U1};
 
@@ -267,13 +267,16 @@ where
                 rcond: umin / umax,
             });
         }
-        // x1 = W^-1 A_k, x2 = W^-1 G_k. When W is well conditioned (pivot
-        // ratio above 1e-6): one solve for W^-1 (into t2), then two products
-        // (a product runs several times faster than a triangular solve with
-        // n right-hand sides at these sizes). Otherwise two solves: the
-        // explicit inverse costs accuracy on ill-conditioned problems (CAREX
-        // 10 with eps = 1e-7 lost two digits).
-        if umin / umax > 1e-6 {
+        // x1 = W^-1 A_k, x2 = W^-1 G_k. At the sizes of the fixed-size
+        // kernels, when W is well conditioned (pivot ratio above 1e-6): one
+        // solve for W^-1 (into t2), then two products (a product runs
+        // several times faster than a triangular solve with n right-hand
+        // sides there). Otherwise two solves: the explicit inverse costs
+        // accuracy on ill-conditioned problems (CAREX 10 with eps = 1e-7
+        // lost two digits), and from `lu::BLOCKED_FROM` states faer's
+        // blocked solves cost less than the inverse and its two products.
+        let blocked = n >= crate::lu::BLOCKED_FROM;
+        if !blocked && umin / umax > 1e-6 {
             lu_inverse(w.w.as_slice(), piv, w.t2.as_mut_slice(), n);
             gemm(&mut w.x1, Accum::Replace, &w.t2, Op::N, &w.ak, Op::N, 1.0);
             gemm(&mut w.x2, Accum::Replace, &w.t2, Op::N, &w.gk, Op::N, 1.0);
@@ -283,14 +286,24 @@ where
             w.x2.copy_from(&w.gk);
             lu_solve(w.w.as_slice(), piv, w.x2.as_mut_slice(), n, n);
         }
-        // H += A' (H x1)
+        // H += A' (H x1), G += (A x2) A': both updates are symmetric, so
+        // the blocked sizes compute their lower triangles only.
         gemm(&mut w.t1, Accum::Replace, &w.hk, Op::N, &w.x1, Op::N, 1.0);
-        gemm(&mut w.w, Accum::Replace, &w.ak, Op::T, &w.t1, Op::N, 1.0);
+        if blocked {
+            gemm_lower(&mut w.w, Accum::Replace, &w.ak, Op::T, &w.t1, Op::N, 1.0);
+            mirror_lower(&mut w.w);
+        } else {
+            gemm(&mut w.w, Accum::Replace, &w.ak, Op::T, &w.t1, Op::N, 1.0);
+        }
         let dh = fro(w.w.as_slice());
         w.hk += &w.w;
-        // G += (A x2) A'
         gemm(&mut w.t1, Accum::Replace, &w.ak, Op::N, &w.x2, Op::N, 1.0);
-        gemm(&mut w.gk, Accum::Add, &w.t1, Op::N, &w.ak, Op::T, 1.0);
+        if blocked {
+            gemm_lower(&mut w.gk, Accum::Add, &w.t1, Op::N, &w.ak, Op::T, 1.0);
+            mirror_lower(&mut w.gk);
+        } else {
+            gemm(&mut w.gk, Accum::Add, &w.t1, Op::N, &w.ak, Op::T, 1.0);
+        }
         // A = A x1
         gemm(&mut w.t1, Accum::Replace, &w.ak, Op::N, &w.x1, Op::N, 1.0);
         std::mem::swap(&mut w.ak, &mut w.t1);
