@@ -5,7 +5,8 @@
 //! (zero-order hold of the pair, the DARE cold and warm-started, the
 //! Stein solver). The dynamic-size kernels of larger coupled problems
 //! (blocked products, LU and triangular solves) allocate nothing either:
-//! expm and the Lyapunov solver at 24 to 96 states.
+//! the CARE solver (cold and warm), expm and the Lyapunov solver at 24 to
+//! 96 states.
 #![allow(clippy::unwrap_used)]
 #![allow(non_snake_case)]
 
@@ -85,21 +86,24 @@ fn dense_kernels_do_not_allocate() {
     for n in [24usize, 48, 96] {
         let f = scout_shaped(n);
         let p = RiccatiProblem::from_s(&f.A, &f.S, &f.Q).unwrap();
-        let K = CareSolver::<Dyn>::new(n, Settings::default())
-            .unwrap()
-            .solve_cold(&p)
-            .unwrap()
-            .K;
+        let mut care = CareSolver::<Dyn>::new(n, Settings::default()).unwrap();
+        let K = care.solve_cold(&p).unwrap().K;
         let Acl = &f.A - &f.S * &K;
+        let mut Kc = DMatrix::zeros(n, n);
         let mut ex = Expm::<Dyn>::new(n);
         let mut lyap = LyapunovSolver::new(&Acl).unwrap();
         let (mut X, mut Y) = (DMatrix::zeros(n, n), DMatrix::zeros(n, n));
         let mut body = || {
+            // A cold solve (the doubling with its blocked solves and
+            // triangular products), then a warm one.
+            care.reset();
+            care.solve_predicted_into(&p, None, &mut Kc).unwrap();
+            care.solve_predicted_into(&p, None, &mut Kc).unwrap();
             ex.compute(&f.A, 0.01, &mut Y).unwrap();
             ex.compute(&Acl, 6.0, &mut Y).unwrap();
             lyap.refactor(&Acl).unwrap();
             lyap.solve_into(&f.Q, &mut X).unwrap();
-            X[(0, 0)] + Y[(0, 0)]
+            X[(0, 0)] + Y[(0, 0)] + Kc[(0, 0)]
         };
         body();
         let count = test_support::allocations_in(|| {
