@@ -11,7 +11,7 @@ use due_link::drive_loop::{drive, DriveConfig, DriveRecord};
 use due_link::link::{Link, LinkConfig, PortSpec};
 use osmc::{Joints, Reference, State, StepOutput};
 use path_drive::{
-    DriveOptions, PathController, SdreWeights, DEFAULT_SDRE_POLE_PERIOD, HOMING_TIME,
+    DriveOptions, PathController, SdreWeights, DEFAULT_SDRE_POLE_PERIOD, DRIVE_LOOP, HOMING_TIME,
 };
 
 /// `cooparm drive`.
@@ -112,7 +112,7 @@ pub fn run(
     if let Some(from) = ctrl.home_from().copied() {
         // Measured (quantised) angles against the homing move and the path.
         let tr = path_drive::tracking(
-            &scenario.reference,
+            scenario.scout_reference(DRIVE_LOOP)?,
             &from,
             report
                 .records
@@ -154,8 +154,9 @@ fn drive_step(
         q: Joints::from_column_slice(&d.q),
         qd: Joints::from_column_slice(&d.qd),
     };
-    let tp = (d.t - HOMING_TIME).clamp(0.0, scenario.reference.path().duration());
-    let targets = scenario.reference.end_effector_targets(tp);
+    let reference = scenario.scout_reference(DRIVE_LOOP)?;
+    let tp = (d.t - HOMING_TIME).clamp(0.0, reference.path().duration());
+    let targets = reference.end_effector_targets(tp);
     let mut out = *o;
     out.torque = Joints::from_column_slice(&d.tau);
     out.torque_unclipped = Joints::from_column_slice(&d.tau_requested);

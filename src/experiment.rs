@@ -85,12 +85,12 @@ pub fn config(print: bool, check: Option<&Path>) -> anyhow::Result<()> {
         // robot (a `[robot] urdf` file is read), the path and its survey
         // (reachability, singularities, joint limits), the controllers.
         let scenario = Scenario::new(&config).with_context(|| format!("{}", p.display()))?;
-        let survey = scenario.reference.survey();
+        let survey = scenario.motion.margins();
         say!(
             "{}: valid ({} joints, a {:.3} s path: closest to a joint limit {:.3} rad, smallest Jacobian singular value {:.4} m/rad)",
             p.display(),
             scenario.robot.dof(),
-            scenario.reference.path().duration(),
+            scenario.motion.path().duration(),
             survey.min_limit_margin,
             survey.min_singular_value
         );
@@ -227,7 +227,13 @@ pub fn dlcc(config_file: Option<&Path>, out: Option<&Path>) -> anyhow::Result<()
         None => None,
     };
     let started = std::time::Instant::now();
-    let limit = scenario.physical_limit()?;
+    // The physical limit needs the Scout's closed-form reference; on another
+    // layout the table says it was not computed.
+    let limit = match scenario.physical_limit() {
+        Ok(l) => Ok(l),
+        Err(e @ DlccError::ScoutOnly { .. }) => Err(e),
+        Err(e) => return Err(e.into()),
+    };
     let bar = indicatif::ProgressBar::new_spinner();
     bar.set_style(
         indicatif::ProgressStyle::with_template("{spinner} {elapsed_precise} {pos} trials  {msg}")
@@ -327,8 +333,9 @@ pub fn dlcc(config_file: Option<&Path>, out: Option<&Path>) -> anyhow::Result<()
 fn print_table(
     scenario: &Scenario,
     results: &[SearchResult],
-    limit: &dlcc::physical_limit::PhysicalLimit,
+    limit: &Result<dlcc::physical_limit::PhysicalLimit, DlccError>,
 ) {
+    let limit_payload = limit.as_ref().ok().map(|l| l.payload);
     say!(
         "\nDLCC on the {} path, error tolerance {:.1} mm, torque criterion {:?}",
         match scenario.config.path.kind {
@@ -361,8 +368,8 @@ fn print_table(
         };
         let frac = r
             .dlcc
-            .filter(|_| limit.payload.is_finite() && limit.payload > 0.0)
-            .map(|m| format!("{:.0} %", 100.0 * m / limit.payload))
+            .zip(limit_payload.filter(|l| l.is_finite() && *l > 0.0))
+            .map(|(m, l)| format!("{:.0} %", 100.0 * m / l))
             .unwrap_or_default();
         let binding = r
             .failure
@@ -378,6 +385,20 @@ fn print_table(
             frac
         );
     }
+    let limit = match limit {
+        Ok(l) => l,
+        Err(e) => {
+            say!(
+                "{:<11} {:<10} {:>10} {:>11} {:>10}  not computed for this layout ({e})",
+                "any",
+                "limit",
+                "-",
+                "",
+                ""
+            );
+            return;
+        }
+    };
     say!(
         "{:<11} {:<10} {:>10.3} {:>11} {:>10}  perfect tracking needs {:.3} N m at {} at t = {:.3} s",
         "any",

@@ -21,7 +21,10 @@ pub fn emulate(faults: &str, seed: u64, adc_noise: u16) -> anyhow::Result<()> {
     // `cooparm drive` begins (the real robot is parked there by hand; the
     // stretched q = 0 is a singular posture of both arms).
     let scenario = dlcc::scenario::Scenario::new(&dlcc::Config::default())?;
-    let start = scenario.reference.at(0.0)?.q;
+    let start = scenario
+        .scout_reference("`cooparm emulate` (the Due's firmware)")?
+        .at(0.0)?
+        .q;
     let mut q0 = [0.0; 6];
     q0.copy_from_slice(start.as_slice());
     let emu = Emulator::spawn(EmulatorConfig {

@@ -45,6 +45,14 @@ fn poisoned() -> PyErr {
 }
 
 impl Core {
+    /// The Scout's closed-form reference the stepper follows (the
+    /// controllers of this module are the Scout's fixed-size ones).
+    fn scout_reference(&self) -> PyResult<&::dlcc::JointReference> {
+        self.scenario
+            .scout_reference("cooparm.Osmc and cooparm.Sdre (the Scout's fixed-size controllers)")
+            .map_err(dlcc_err)
+    }
+
     fn stepper_mut(&mut self) -> PyResult<&mut Stepper> {
         self.stepper.get_mut().map_err(|_| poisoned())
     }
@@ -223,7 +231,7 @@ impl Core {
         for (j, a) in self.scenario.robot.actuators.iter().enumerate().take(DOF) {
             (lo[j], hi[j]) = a.limits(self.qd[j]);
         }
-        let reference = &self.scenario.reference;
+        let reference = self.scout_reference()?;
         let targets = reference.end_effector_targets(self.t.min(reference.path().duration()));
         Ok(Some(StepResult {
             t: self.t,
@@ -240,7 +248,7 @@ impl Core {
 
     fn reference<'py>(&self, py: Python<'py>, t: f64) -> PyResult<Bound<'py, PyDict>> {
         let t = scalar("t", t)?;
-        let reference = &self.scenario.reference;
+        let reference = self.scout_reference()?;
         let mut data = reference.robot().data();
         let r = ::dlcc::stepper::reference_at(reference, t, &mut data).map_err(dlcc_err)?;
         let targets = reference.end_effector_targets(t.min(reference.path().duration()));
@@ -496,7 +504,7 @@ macro_rules! controller_class {
             /// The path's duration (s).
             #[getter]
             fn duration(&self) -> f64 {
-                self.core.scenario.reference.path().duration()
+                self.core.scenario.motion.path().duration()
             }
 
             /// Joint names in the order of `q`.

@@ -300,7 +300,8 @@ pub(crate) fn dlcc_err(e: ::dlcc::DlccError) -> PyErr {
         | E::ConfigParse { .. }
         | E::ConfigValue { .. }
         | E::InvalidParameter { .. }
-        | E::RobotShape { .. } => err(Kind::Config, e.to_string()),
+        | E::RobotShape { .. }
+        | E::ScoutOnly { .. } => err(Kind::Config, e.to_string()),
         E::Unreachable { .. }
         | E::JointLimit { .. }
         | E::SingularJacobian { .. }

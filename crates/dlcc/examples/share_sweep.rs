@@ -39,7 +39,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let mut u = [0.0; DOF];
         let (mut sum, mut n) = (0.0, 0);
         for k in 0..=600 {
-            let r = s.reference.at(k as f64 * 0.01)?;
+            let r = s
+                .scout_reference("the Scout's reference")
+                .expect("the Scout")
+                .at(k as f64 * 0.01)?;
             s.robot.update(&mut data, r.q.as_slice(), r.qd.as_slice())?;
             let wrench = payload.wrench_on_arms(
                 &s.robot.gravity,

@@ -98,6 +98,16 @@ pub enum DlccError {
         /// What the model has.
         found: String,
     },
+    /// Something that runs only on the Scout's layout (two independent arms
+    /// of three joints: the closed-form reference, the Due's drive loop)
+    /// asked of another robot.
+    #[error("{what} runs only the Scout's 2 arms of 3 joints; this robot has {layout}")]
+    ScoutOnly {
+        /// What was asked, e.g. "`cooparm drive` (the Due's firmware)".
+        what: String,
+        /// The robot's layout in words, e.g. "2 arms of 7 joints".
+        layout: String,
+    },
     /// An error of the robot model.
     #[error(transparent)]
     Model(Box<ModelError>),

@@ -18,6 +18,7 @@
 //! | [`record`] | per-step and per-trial records: states, references, torques and clipping, sliding variables, `E(t)` of eq (59), load shares |
 //! | [`mcap_out`] | the MCAP recording (JSON channels for Foxglove, `foxglove.JointStates` for its 3D panel), written atomically |
 //! | [`reference_source`] | what the closed loop asks of a desired motion, any layout |
+//! | [`motion`] | a scenario's desired motion, chosen by the layout: the Scout's closed-form reference or any robot's resolved-rate one |
 //! | [`stepper`] | a scenario's controller with its reference, stepped by an outside plant (Python, MuJoCo) |
 //! | [`payload_search`] | which payloads the DLCC search tries and in what order (raise, then bisect), shared by every plant |
 //! | [`trial`] | the trial predicate of the DLCC search (E(t) tolerance, torque criterion), shared by every plant |
@@ -39,6 +40,7 @@ mod fixed_len;
 pub mod limits;
 mod lu_in_place;
 pub mod mcap_out;
+pub mod motion;
 pub mod names;
 pub mod output_file;
 pub mod path;
@@ -58,6 +60,7 @@ pub mod trial;
 pub use config::Config;
 pub use error::{DlccError, Result};
 pub use mcap_out::McapRecorder;
+pub use motion::Motion;
 pub use path::{
     JointReference, Path, PathSurvey, ReferenceSettings, ReferenceTable, TaskPoint, TimeSplit,
     ZPath,

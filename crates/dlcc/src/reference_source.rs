@@ -1,8 +1,9 @@
 //! What the closed loop ([`crate::simulate`]) asks of a desired motion, for
 //! any layout: the joint reference `x_des` with the payload's motion at a
 //! time, and the end-effector targets `R_ed` of eq (59). The Scout's
-//! [`JointReference`] (closed-form IK along the task-space path) is one;
-//! a test or another path model can supply its own.
+//! [`JointReference`] (closed-form IK along the task-space path) is one, any
+//! robot's [`DynJointReference`] (resolved rate along the path) another; a
+//! test or another path model can supply its own.
 
 use nalgebra::Vector3;
 use osmc::DynReference;
@@ -10,6 +11,7 @@ use scout_dyn::{Data, Robot};
 
 use crate::error::Result;
 use crate::path::JointReference;
+use crate::resolved_rate::DynJointReference;
 
 /// A desired motion of the robot over `[0, duration]`.
 pub trait ReferenceSource: Sync {
@@ -74,6 +76,31 @@ impl ReferenceSource for JointReference {
     fn targets_into(&self, t: f64, _data: &mut Data, out: &mut [Vector3<f64>]) -> Result<()> {
         for (o, p) in out.iter_mut().zip(self.end_effector_targets(t)) {
             *o = p.p;
+        }
+        Ok(())
+    }
+}
+
+impl ReferenceSource for DynJointReference {
+    fn robot(&self) -> &Robot {
+        DynJointReference::robot(self)
+    }
+
+    fn duration(&self) -> f64 {
+        self.path().duration()
+    }
+
+    fn reference_into(&self, t: f64, _data: &mut Data, out: &mut DynReference) -> Result<()> {
+        let grip_forces = out.grip_forces;
+        self.at_into(t, out)?;
+        out.grip_forces = grip_forces;
+        Ok(())
+    }
+
+    fn targets_into(&self, t: f64, _data: &mut Data, out: &mut [Vector3<f64>]) -> Result<()> {
+        let c = self.path().sample(t).p;
+        for (o, g) in out.iter_mut().zip(self.grips()) {
+            *o = c + g;
         }
         Ok(())
     }

@@ -2,11 +2,10 @@
 //! reference, the controllers' settings, the plant, the timing models; one
 //! simulation or the full DLCC comparison.
 
-use nalgebra::{Matrix3, SMatrix};
-use osmc::settings::LoadWeights;
+use nalgebra::{DMatrix, DVector};
 use osmc::{
-    AnyLayout, Controller, Design, DynSettings, GainSource, Horizon, Joints, Law, Osmc, PsaForm,
-    Sdre, Settings, Switching, UncertaintyBounds,
+    AnyLayout, Controller, Design, DynReference, DynSettings, GainSourceOf, Horizon, Law, Osmc,
+    PsaFormOf, Sdre, Settings, Switching, UncertaintyBoundsOf,
 };
 use rayon::prelude::*;
 use scout_dyn::{LoadDistribution, LoadSplit, Robot};
@@ -15,11 +14,13 @@ use crate::config::{
     Attachment, Config, ControlTiming, ControllerChoice, DesignChoice, Distribution, GainChoice,
     HorizonChoice, SdreBaselineChoice, SwitchingChoice, TorqueCriterion,
 };
-use crate::error::Result;
+use crate::error::{DlccError, Result};
+use crate::motion::{describe_layout, Motion};
 use crate::path::JointReference;
 use crate::perturbed_plant::{Deviations, PerturbedPlant};
 use crate::physical_limit::{physical_limit, LimitModel, PhysicalLimit};
 use crate::record::TrialRecord;
+use crate::reference_source::ReferenceSource;
 use crate::rope::Ropes;
 use crate::search::{search, SearchGrid, SearchResult};
 use crate::simulate::{
@@ -46,10 +47,12 @@ pub struct Scenario {
     pub robot: Robot,
     /// Its URDF text.
     pub urdf: String,
-    /// The desired motion.
-    pub reference: JointReference,
-    /// Controller settings without the payload (set per trial).
-    pub settings: Settings,
+    /// The desired motion: the Scout's closed-form reference on its layout,
+    /// the resolved-rate one on any other.
+    pub motion: Motion,
+    /// Controller settings at the robot's sizes, without the payload (set
+    /// per trial).
+    pub settings: DynSettings,
     /// Plant deviations.
     pub deviations: Deviations,
 }
@@ -60,47 +63,63 @@ pub const GAIN_PERIOD: f64 = 1e-3;
 /// Jacobian period of the continuous loop's Rosenbrock integrator (s).
 pub const JACOBIAN_PERIOD: f64 = 5e-3;
 
-fn diag<const N: usize>(v: &[f64]) -> SMatrix<f64, N, N> {
-    let mut m = SMatrix::<f64, N, N>::zeros();
-    for (i, x) in v.iter().take(N).enumerate() {
-        m[(i, i)] = *x;
-    }
-    m
+/// The joint positions of `motion` at `t`.
+fn posture(motion: &Motion, t: f64) -> Result<DVector<f64>> {
+    let robot = motion.robot();
+    let mut data = robot.data();
+    let mut r = DynReference::zeros(robot.dof());
+    motion.reference_into(t, &mut data, &mut r)?;
+    Ok(r.q)
 }
 
 impl Scenario {
-    /// Builds the scenario (the path is surveyed: unreachable paths fail here).
+    /// Builds the scenario (the path is surveyed: unreachable paths fail
+    /// here). The Scout's layout gets its closed-form reference, any other
+    /// robot the resolved-rate one; the controller's per-joint lists are
+    /// sized for the robot ([`crate::config::ControllerConfig::weights`]).
     pub fn new(config: &Config) -> Result<Scenario> {
         config.validate()?;
         let (robot, urdf) = config.robot.load()?;
-        let (path, grips) = config.path.build(&robot)?;
-        let reference = JointReference::from_path(&robot, &path, grips, config.path.elbow.into())?;
+        let motion = if robot.layout().is_scout() {
+            let (path, grips) = config.path.build(&robot)?;
+            Motion::Scout(JointReference::from_path(
+                &robot,
+                &path,
+                grips,
+                config.path.elbow.into(),
+            )?)
+        } else {
+            Motion::Any(config.path.reference(&robot)?)
+        };
         let c = &config.controller;
+        let w = c.weights(&robot)?;
+        let duration = motion.duration();
         let gain = match c.gain {
-            GainChoice::Exact => GainSource::Exact,
-            GainChoice::Frozen => GainSource::Frozen,
+            GainChoice::Exact => GainSourceOf::Exact,
+            GainChoice::Frozen => GainSourceOf::Frozen,
             GainChoice::Psa => {
                 // The paper's series about the start posture, its direction
                 // from the start to the posture half-way along the path.
-                let from = reference.at(0.0)?.q;
-                let to = reference.at(0.5 * path.duration())?.q;
-                GainSource::Psa {
+                GainSourceOf::Psa {
                     max_order: c.psa_order,
-                    form: PsaForm::Series { from, to },
+                    form: PsaFormOf::Series {
+                        from: posture(&motion, 0.0)?,
+                        to: posture(&motion, 0.5 * duration)?,
+                    },
                 }
             }
         };
-        let settings = Settings {
-            R: diag::<6>(&c.r),
-            Q: diag::<12>(&c.q),
-            load_weights: [diag::<3>(&c.qbar_right), diag::<3>(&c.qbar_left)],
+        let settings = DynSettings {
+            R: DMatrix::from_diagonal(&w.r),
+            Q: DMatrix::from_diagonal(&w.q),
+            load_weights: w.load_weights,
             gain,
             // The discrete design's surface is the steady DARE solution
             // whatever `horizon` says (osmc::Design::Discrete).
             horizon: match (c.design, c.horizon) {
                 (DesignChoice::Discrete, _) => Horizon::Steady,
                 (DesignChoice::Continuous, HorizonChoice::Finite) => Horizon::Finite {
-                    final_time: c.final_time.unwrap_or(path.duration()),
+                    final_time: c.final_time.unwrap_or(duration),
                     final_weight: c.final_weight,
                 },
                 (DesignChoice::Continuous, HorizonChoice::Steady) => Horizon::Steady,
@@ -116,12 +135,12 @@ impl Scenario {
                 SwitchingChoice::Sign => Switching::Sign,
                 SwitchingChoice::BoundaryLayer => Switching::BoundaryLayer { lambda: c.lambda },
             },
-            eta: Joints::from_iterator(c.eta.iter().copied()),
-            uncertainty: UncertaintyBounds {
+            eta: w.eta,
+            uncertainty: UncertaintyBoundsOf {
                 inertia: c.bounds.inertia,
                 friction: c.bounds.friction,
                 payload: c.bounds.payload,
-                disturbance: Joints::from_iterator(c.bounds.disturbance.iter().copied()),
+                disturbance: w.disturbance,
             },
             payload_mass: 0.0,
             load_split: match config.payload.distribution {
@@ -134,14 +153,14 @@ impl Scenario {
             },
         };
         settings
-            .validate()
+            .validate_for(&robot.layout())
             .map_err(|e| crate::error::invalid("controller", "valid controller settings", e))?;
         let u = &config.uncertainty;
         Ok(Scenario {
             config: config.clone(),
             robot,
             urdf,
-            reference,
+            motion,
             settings,
             deviations: Deviations {
                 mass: u.mass,
@@ -152,11 +171,33 @@ impl Scenario {
         })
     }
 
-    /// A controller that assumes a payload of `mass` kg.
+    /// The Scout's closed-form reference, for what runs only on the Scout's
+    /// layout (`what`, e.g. "`cooparm drive` (the Due's firmware)"); for
+    /// another robot a [`DlccError::ScoutOnly`] naming `what` and its layout.
+    pub fn scout_reference(&self, what: &str) -> Result<&JointReference> {
+        self.motion.scout(what)
+    }
+
+    /// The controller settings at the Scout's fixed sizes, for what runs
+    /// only on the Scout's layout (`what`, as [`Scenario::scout_reference`]).
+    pub fn scout_settings(&self, what: &str) -> Result<Settings> {
+        if !self.robot.layout().is_scout() {
+            return Err(DlccError::ScoutOnly {
+                what: what.to_string(),
+                layout: describe_layout(&self.robot.layout()),
+            });
+        }
+        Settings::try_from(&self.settings)
+            .map_err(|e| crate::error::invalid("controller", "valid controller settings", e))
+    }
+
+    /// The Scout's fixed-size controller `kind` assuming a payload of `mass`
+    /// kg (the stepper and the drive loop; the closed loop takes
+    /// [`Scenario::loop_controller`], any layout).
     pub fn controller(&self, kind: ControllerKind, mass: f64) -> Result<Box<dyn Controller>> {
         let settings = Settings {
             payload_mass: mass,
-            ..self.settings.clone()
+            ..self.scout_settings("the fixed-size controller")?
         };
         let map = |e| crate::error::invalid("controller", "valid controller settings", e);
         Ok(match kind {
@@ -175,7 +216,7 @@ impl Scenario {
     pub fn loop_controller(&self, kind: ControllerKind, mass: f64) -> Result<Box<LoopController>> {
         let settings = DynSettings {
             payload_mass: mass,
-            ..DynSettings::from(&self.settings)
+            ..self.settings.clone()
         };
         let law = match kind {
             ControllerKind::Osmc => Law::Osmc,
@@ -193,18 +234,11 @@ impl Scenario {
             &self.robot,
             &self.deviations,
             mass,
-            &self.settings.load_weights.matrices(),
+            &self.settings.load_weights,
             self.plant_split(),
         )?;
         if self.config.payload.attachment == Attachment::ClosedChain {
-            let grips: Vec<nalgebra::Vector3<f64>> = self
-                .config
-                .path
-                .grip_offsets
-                .iter()
-                .map(|g| nalgebra::Vector3::from(*g))
-                .collect();
-            return plant.with_closed_chain(&grips);
+            return plant.with_closed_chain(self.motion.grips());
         }
         match self.ropes()? {
             Some(ropes) => plant.with_ropes(ropes),
@@ -229,10 +263,18 @@ impl Scenario {
         if p.attachment != Attachment::Ropes {
             return Ok(None);
         }
-        let grips = &self.config.path.grip_offsets;
-        let anchors = std::array::from_fn(|i| {
-            nalgebra::Vector3::from(grips[i]) + nalgebra::Vector3::from(p.rope_attachments[i])
-        });
+        let grips = self.motion.grips();
+        if grips.len() != p.rope_attachments.len() {
+            return Err(DlccError::RobotShape {
+                expected: format!(
+                    "{} end effectors to hang the payload on ropes",
+                    p.rope_attachments.len()
+                ),
+                found: format!("{}", grips.len()),
+            });
+        }
+        let anchors =
+            std::array::from_fn(|i| grips[i] + nalgebra::Vector3::from(p.rope_attachments[i]));
         Ropes::new(p.rope_length, anchors).map(Some)
     }
 
@@ -330,7 +372,7 @@ impl Scenario {
         simulate(
             c.as_mut(),
             &mut p,
-            &self.reference,
+            &self.motion,
             &self.sim_settings_cancellable(timing, false, record, cancel),
         )
     }
@@ -344,7 +386,7 @@ impl Scenario {
         simulate(
             c.as_mut(),
             &mut p,
-            &self.reference,
+            &self.motion,
             &self.sim_settings(timing, true, false),
         )
     }
@@ -370,19 +412,13 @@ impl Scenario {
     /// by `model`.
     pub fn physical_limit_of(&self, model: LimitModel) -> Result<PhysicalLimit> {
         let plant = self.plant(0.0)?;
-        let weights = self
-            .settings
-            .load_weights
-            .iter()
-            .map(|w: &Matrix3<f64>| nalgebra::DMatrix::from_fn(3, 3, |i, j| w[(i, j)]))
-            .collect();
-        let load = LoadDistribution::new(plant.robot(), weights)?;
+        let load = LoadDistribution::new(plant.robot(), self.settings.load_weights.clone())?;
         physical_limit(
             plant.robot(),
             self.deviations.payload,
             &load,
             model,
-            &self.reference,
+            self.scout_reference("the physical limit")?,
             1e-3,
         )
     }
@@ -418,7 +454,7 @@ impl Scenario {
                 let make = |m: f64| self.loop_controller(*kind, m);
                 let plant = |m: f64| self.plant(m);
                 let settings = self.sim_settings_cancellable(*timing, true, record, cancel.clone());
-                search(&make, &plant, &self.reference, &grid, &settings, on_trial)
+                search(&make, &plant, &self.motion, &grid, &settings, on_trial)
             })
             .collect()
     }

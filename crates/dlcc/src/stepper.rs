@@ -50,7 +50,9 @@ impl Stepper {
     /// The controller `kind` of `scenario`, assuming a payload of `mass` kg.
     pub fn new(scenario: &Scenario, kind: ControllerKind, mass: f64) -> Result<Stepper> {
         let controller = scenario.controller(kind, mass)?;
-        let reference = scenario.reference.clone();
+        let reference = scenario
+            .scout_reference("the stepper (the Scout's fixed-size controller)")?
+            .clone();
         let mut data = reference.robot().data();
         let now = reference_at(&reference, 0.0, &mut data)?;
         let end = reference.path().duration();
@@ -151,10 +153,19 @@ mod tests {
     #[test]
     fn holds_the_last_point_at_rest_after_the_end() {
         let s = Scenario::new(&Config::default()).expect("scenario");
-        let mut data = s.reference.robot().data();
-        let end = s.reference.path().duration();
-        let last = s.reference.at(end).expect("end");
-        let after = reference_at(&s.reference, end + 1.0, &mut data).expect("after");
+        let mut data = s.scout_reference("test").expect("Scout").robot().data();
+        let end = s.scout_reference("test").expect("Scout").path().duration();
+        let last = s
+            .scout_reference("test")
+            .expect("Scout")
+            .at(end)
+            .expect("end");
+        let after = reference_at(
+            s.scout_reference("test").expect("Scout"),
+            end + 1.0,
+            &mut data,
+        )
+        .expect("after");
         assert_eq!(after.q, last.q);
         assert_eq!(after.qd, Joints::zeros());
         assert_eq!(after.qdd, Joints::zeros());
@@ -164,12 +175,13 @@ mod tests {
     fn the_table_gives_the_evaluated_reference_on_the_grid() {
         let s = Scenario::new(&Config::default()).expect("scenario");
         let mut st = Stepper::new(&s, ControllerKind::Sdre, 0.1).expect("stepper");
-        let mut data = s.reference.robot().data();
+        let mut data = s.scout_reference("test").expect("Scout").robot().data();
         // Grid times as a loop makes them (k periods), then times off it.
         let period = 1.0 / s.config.simulation.control_rate;
         let grid = [0u32, 1, 1234, 5999, 6000].map(|k| f64::from(k) * period);
         for t in grid.into_iter().chain([0.0005, 6.5, 1e9]) {
-            let r = reference_at(&s.reference, t, &mut data).expect("reference");
+            let r = reference_at(s.scout_reference("test").expect("Scout"), t, &mut data)
+                .expect("reference");
             let x = State { q: r.q, qd: r.qd };
             st.step(t, &x).expect("step");
             assert_eq!(*st.reference_now(), r, "t = {t}");

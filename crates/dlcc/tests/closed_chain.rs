@@ -21,7 +21,11 @@ fn grips() -> Vec<Vector3<f64>> {
 /// moving together (the constraint and its rate are zero).
 fn held_state(t: f64) -> (Robot, Vec<f64>, Vec<f64>) {
     let s = Scenario::new(&Config::default()).expect("valid input");
-    let r = s.reference.at(t).expect("valid input");
+    let r = s
+        .scout_reference("the Scout's reference")
+        .expect("the Scout")
+        .at(t)
+        .expect("valid input");
     (
         s.robot.clone(),
         r.q.as_slice().to_vec(),

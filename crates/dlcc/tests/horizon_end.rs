@@ -95,7 +95,11 @@ fn envelope_criterion_gives_both_controllers_a_dlcc() {
     c.dlcc.refinement = 0.1;
     c.simulation.control = ControlTiming::Continuous;
     let s = Scenario::new(&c).expect("scenario");
-    let duration = s.reference.path().duration();
+    let duration = s
+        .scout_reference("the Scout's reference")
+        .expect("the Scout")
+        .path()
+        .duration();
     let results = s.dlcc(false, None, &|_| {}).expect("search");
     assert_eq!(results.len(), 2);
     for r in &results {

@@ -33,7 +33,11 @@ fn rel(a: &[f64], b: &[f64]) -> f64 {
 
 /// A state off the reference (the controllers then have an error to act on).
 fn state_near(s: &Scenario, t: f64) -> (State, osmc::Reference) {
-    let r = s.reference.at(t).expect("reference");
+    let r = s
+        .scout_reference("the Scout's reference")
+        .expect("the Scout")
+        .at(t)
+        .expect("reference");
     let mut q = r.q;
     let mut qd = r.qd;
     for k in 0..DOF {
@@ -151,7 +155,8 @@ fn torques(s: &Scenario, model: LimitModel) -> Vec<InstantTorques> {
         0.0,
         &load,
         model,
-        &s.reference,
+        s.scout_reference("the Scout's reference")
+            .expect("the Scout"),
         1e-3,
         &mut |_, x| out.push(*x),
     )
@@ -236,7 +241,11 @@ fn moments(config: &Config, balance: Balance) -> Vec<(f64, [Share; ARMS])> {
     let mut out = Vec::new();
     for k in 0..=24 {
         let t = k as f64 * 0.25;
-        let r = s.reference.at(t).expect("reference");
+        let r = s
+            .scout_reference("the Scout's reference")
+            .expect("the Scout")
+            .at(t)
+            .expect("reference");
         robot
             .update(&mut data, r.q.as_slice(), r.qd.as_slice())
             .expect("update");

@@ -27,7 +27,11 @@ fn at_rest_on_vertical_ropes_the_grippers_carry_the_weight() {
     let mut plant = s.plant(0.6).expect("plant");
     let m = plant.payload().mass;
     let g = plant.robot().gravity;
-    let r = s.reference.at(0.0).expect("reference");
+    let r = s
+        .scout_reference("the Scout's reference")
+        .expect("the Scout")
+        .at(0.0)
+        .expect("reference");
     let x = State {
         q: r.q,
         qd: Joints::zeros(),
@@ -100,7 +104,8 @@ fn rope_limit_agrees_with_brute_force() {
         s.deviations.payload,
         &load,
         model,
-        &s.reference,
+        s.scout_reference("the Scout's reference")
+            .expect("the Scout"),
         1e-3,
         &mut |_, x| xs.push(*x),
     )

@@ -16,13 +16,24 @@ static ALLOC: test_support::CountingAlloc = test_support::CountingAlloc;
 fn allocations(kind: ControllerKind) -> usize {
     let scenario = Scenario::new(&Config::default()).unwrap();
     let mut stepper = Stepper::new(&scenario, kind, 0.5).unwrap();
-    let end = scenario.reference.path().duration() + 1.0;
+    let end = scenario
+        .scout_reference("the Scout's reference")
+        .expect("the Scout")
+        .path()
+        .duration()
+        + 1.0;
     let rate = 1000.0;
     let states: Vec<(f64, State)> = (0..=(end * rate) as usize)
         .map(|k| {
             let t = k as f64 / rate;
-            let r = dlcc::stepper::reference_at(&scenario.reference, t, &mut scenario.robot.data())
-                .unwrap();
+            let r = dlcc::stepper::reference_at(
+                scenario
+                    .scout_reference("the Scout's reference")
+                    .expect("the Scout"),
+                t,
+                &mut scenario.robot.data(),
+            )
+            .unwrap();
             let mut x = State { q: r.q, qd: r.qd };
             x.q.iter_mut().for_each(|q| *q += 1e-3);
             (t, x)

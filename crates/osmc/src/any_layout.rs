@@ -233,7 +233,7 @@ fn joints(name: &'static str, v: &DVector<f64>) -> Result<Joints, ControlError> 
 
 /// Dynamic-size settings of the Scout's layout as the fixed-size
 /// controllers' settings (the inverse of `DynSettings::from(&Settings)`).
-fn scout_settings(s: &DynSettings) -> Result<Settings, ControlError> {
+pub(crate) fn scout_settings(s: &DynSettings) -> Result<Settings, ControlError> {
     check_len("load weights", ARMS, s.load_weights.len())?;
     let load_weights: [Matrix3<f64>; ARMS] = [
         fixed("load weight", &s.load_weights[0])?,

@@ -372,6 +372,16 @@ impl From<&Settings> for DynSettings {
     }
 }
 
+impl TryFrom<&DynSettings> for Settings {
+    type Error = ControlError;
+
+    /// Dynamic-size settings of the Scout's layout at the fixed sizes; an
+    /// error names the first setting of another size.
+    fn try_from(s: &DynSettings) -> Result<Settings, ControlError> {
+        crate::any_layout::scout_settings(s)
+    }
+}
+
 fn finite(name: &'static str, v: &[f64]) -> Result<(), ControlError> {
     if v.iter().all(|x| x.is_finite()) {
         Ok(())

@@ -28,7 +28,11 @@ fn main() -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
         rates
     };
     let scenario = Scenario::new(&Config::default())?;
-    let start = scenario.reference.at(0.0)?.q;
+    let start = scenario
+        .scout_reference("the Scout's reference")
+        .expect("the Scout")
+        .at(0.0)?
+        .q;
     let q0: [f64; 6] = std::array::from_fn(|j| start[j] + HOME_OFFSET[j]);
     let cal = Calibration::default();
     for rate in rates {
@@ -109,7 +113,9 @@ fn main() -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
                     Ok(samples) => {
                         let from = nalgebra::SVector::<f64, 6>::from(q0);
                         let tr = tracking(
-                            &scenario.reference,
+                            scenario
+                                .scout_reference("the Scout's reference")
+                                .expect("the Scout"),
                             &from,
                             samples.iter().map(|s| (s.t, s.q_true)),
                         )?;

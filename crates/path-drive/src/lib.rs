@@ -75,6 +75,6 @@ pub use options::{
     DriveOptions, Estimator, LambdaChoice, SdreWeights, DEFAULT_LAMBDA_T, DEFAULT_SDRE_POLE_PERIOD,
     MAX_POLE_PERIOD,
 };
-pub use path_controller::PathController;
+pub use path_controller::{PathController, DRIVE_LOOP};
 pub use sdre_poles::{rate_limited_sdre_weights, sdre_fastest_pole, sdre_fastest_pole_on_path};
 pub use tracking::{tracking, Tracking};

@@ -11,6 +11,10 @@ use nalgebra::Vector3;
 use osmc::{Controller, Joints, Reference, State, StepOutput, Switching};
 use scout_dyn::Data;
 
+/// What the drive loop is, for the error on a robot of another layout: the
+/// Due's firmware drives the Scout's six joints.
+pub const DRIVE_LOOP: &str = "`cooparm drive` (the Due's firmware)";
+
 use crate::error::{PathDriveError, Result};
 use crate::homing::{homing_move, HOMING_TIME};
 use crate::observer::Observer;
@@ -87,7 +91,8 @@ impl PathController {
     /// [`MAX_RECORDED_SAMPLES`](dlcc::limits::MAX_RECORDED_SAMPLES).
     pub fn new(scenario: &Scenario, kind: ControllerKind, options: &DriveOptions) -> Result<Self> {
         options.validate()?;
-        let duration = HOMING_TIME + scenario.reference.path().duration();
+        let reference = scenario.scout_reference(DRIVE_LOOP)?;
+        let duration = HOMING_TIME + reference.path().duration();
         let steps = run_steps(duration, options.rate_hz);
         if steps > MAX_RECORDED_SAMPLES {
             return Err(PathDriveError::RunTooLong {
@@ -99,17 +104,17 @@ impl PathController {
         }
         let capacity = steps as usize;
         let mut data = scenario.robot.data();
-        let path_end = scenario.reference.path().duration();
+        let path_end = reference.path().duration();
         let path = (0..capacity)
             .map(|k| {
                 let tp = (k as f64 / options.rate_hz - HOMING_TIME).clamp(0.0, path_end);
-                scenario.reference.at_with(tp, &mut data)
+                reference.at_with(tp, &mut data)
             })
             .collect::<dlcc::Result<Vec<Reference>>>()?;
         let start = path.first().map_or(Joints::zeros(), |r| r.q);
         let mut settings = osmc::Settings {
             payload_mass: options.payload,
-            ..scenario.settings.clone()
+            ..scenario.scout_settings(DRIVE_LOOP)?
         };
         if let osmc::Design::Discrete { .. } = settings.design {
             // Designed for the period this loop holds each torque over.
@@ -157,7 +162,7 @@ impl PathController {
         Ok(Self {
             controller,
             kind,
-            reference: scenario.reference.clone(),
+            reference: reference.clone(),
             path,
             rate_hz: options.rate_hz,
             data,

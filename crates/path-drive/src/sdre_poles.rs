@@ -53,20 +53,14 @@ pub fn sdre_fastest_pole(robot: &Robot, settings: &Settings, q: &Joints) -> Resu
 /// the start, every [`POLE_CHECK_STEP`] and at the rest points), with the
 /// weights of `settings`.
 pub fn sdre_fastest_pole_on_path(scenario: &Scenario, settings: &Settings) -> Result<f64> {
-    let total = scenario.reference.path().duration();
+    let reference = scenario.scout_reference(crate::path_controller::DRIVE_LOOP)?;
+    let total = reference.path().duration();
     let n = (total / POLE_CHECK_STEP).ceil().max(1.0) as usize;
     let mut times: Vec<f64> = (0..=n).map(|k| total * k as f64 / n as f64).collect();
-    times.extend(
-        scenario
-            .reference
-            .path()
-            .rest_points()
-            .iter()
-            .map(|(t, _)| *t),
-    );
+    times.extend(reference.path().rest_points().iter().map(|(t, _)| *t));
     let mut fastest = 0.0f64;
     for t in times {
-        let q = scenario.reference.at(t)?.q;
+        let q = reference.at(t)?.q;
         fastest = fastest.max(sdre_fastest_pole(&scenario.robot, settings, &q)?);
     }
     Ok(fastest)

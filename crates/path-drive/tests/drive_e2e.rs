@@ -115,7 +115,12 @@ fn is_stall(error: &DriveError) -> bool {
 
 fn run(kind: ControllerKind, options: &DriveOptions) -> Result<Run, String> {
     let scenario = Scenario::new(&Config::default()).unwrap();
-    let start = scenario.reference.at(0.0).unwrap().q;
+    let start = scenario
+        .scout_reference("the Scout's reference")
+        .expect("the Scout")
+        .at(0.0)
+        .unwrap()
+        .q;
     let q0: [f64; 6] = std::array::from_fn(|j| start[j] + HOME_OFFSET[j]);
     let from = Joints::from(q0);
     let cal = Calibration::default();
@@ -126,7 +131,9 @@ fn run(kind: ControllerKind, options: &DriveOptions) -> Result<Run, String> {
     let model = LoopModel::drive(options.rate_hz);
     let sim = simulate_loop(&mut sim_ctrl, &scenario.robot, q0, &model, &cal, steps).unwrap();
     let simulated = tracking(
-        &scenario.reference,
+        scenario
+            .scout_reference("the Scout's reference")
+            .expect("the Scout"),
         &from,
         sim.iter().map(|s| (s.t, s.q_true)),
     )
@@ -220,7 +227,9 @@ fn run(kind: ControllerKind, options: &DriveOptions) -> Result<Run, String> {
     );
     // The emulated run's measured angles (quantised) against the path.
     let emulated = tracking(
-        &scenario.reference,
+        scenario
+            .scout_reference("the Scout's reference")
+            .expect("the Scout"),
         &from,
         report.records.iter().map(|r| (r.t, r.q)),
     )
@@ -316,7 +325,12 @@ fn sdre_with_the_papers_weights_is_refused_at_serial_link_rates() {
         ..DriveOptions::default()
     };
     let mut ctrl = PathController::new(&scenario, ControllerKind::Sdre, &options).unwrap();
-    let start = scenario.reference.at(0.0).unwrap().q;
+    let start = scenario
+        .scout_reference("the Scout's reference")
+        .expect("the Scout")
+        .at(0.0)
+        .unwrap()
+        .q;
     let q0: [f64; 6] = std::array::from_fn(|j| start[j] + HOME_OFFSET[j]);
     let model = LoopModel::drive(200.0);
     let cal = Calibration::default();
@@ -324,7 +338,9 @@ fn sdre_with_the_papers_weights_is_refused_at_serial_link_rates() {
         Err(_) => {}
         Ok(s) => {
             let tr = tracking(
-                &scenario.reference,
+                scenario
+                    .scout_reference("the Scout's reference")
+                    .expect("the Scout"),
                 &Joints::from(q0),
                 s.iter().map(|x| (x.t, x.q_true)),
             )

@@ -29,8 +29,17 @@ fn allocations_per_run(scenario: &Scenario, mut ctrl: PathController, rate: f64)
     let steps = ctrl.capacity();
     // The measured angles and speeds of every step, made before watching:
     // the homing move's start, then the path's reference slightly off.
-    let start = scenario.reference.at(0.0).unwrap().q;
-    let path_end = scenario.reference.path().duration();
+    let start = scenario
+        .scout_reference("the Scout's reference")
+        .expect("the Scout")
+        .at(0.0)
+        .unwrap()
+        .q;
+    let path_end = scenario
+        .scout_reference("the Scout's reference")
+        .expect("the Scout")
+        .path()
+        .duration();
     let inputs: Vec<(f64, [f64; 6], [f64; 6])> = (0..steps)
         .map(|k| {
             let t = k as f64 / rate;

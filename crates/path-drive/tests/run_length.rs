@@ -59,7 +59,13 @@ fn a_loop_model_longer_than_the_run_is_refused_before_its_first_step() {
         ..DriveOptions::default()
     };
     let mut ctrl = PathController::new(&scenario, ControllerKind::Osmc, &options).unwrap();
-    let q0: [f64; 6] = scenario.reference.at(0.0).unwrap().q.into();
+    let q0: [f64; 6] = scenario
+        .scout_reference("the Scout's reference")
+        .expect("the Scout")
+        .at(0.0)
+        .unwrap()
+        .q
+        .into();
     let model = LoopModel::drive(rate);
     let cal = Calibration::default();
     // Twice the run's periods.

@@ -323,7 +323,10 @@ class Osmc(_core.Osmc):
     ``Osmc(config=None, payload=None)``: ``config`` as for :func:`simulate`
     (``None``, a dict with the CLI's TOML keys, TOML text or a file path);
     ``payload``: the mass the controller assumes (kg, default
-    ``payload.mass``). The controller follows the configured path:
+    ``payload.mass``). It is the Scout's fixed-size controller: a
+    configuration of another robot raises :class:`ConfigError` naming its
+    layout (:func:`simulate` and :func:`dlcc` run any robot). The
+    controller follows the configured path:
 
     * ``step(t, q, qd, out=None, grip_forces=None) -> tau``: torques (6,) clipped to eq (52)
       at time ``t`` (s) for the measured joints (6,); the Riccati gain is
@@ -439,13 +442,16 @@ def simulate(config: ConfigLike = None, controller: str = "osmc",
     kg (default ``payload.mass``). ``timing``: ``"continuous"`` or
     ``"sampled"`` (default: the configuration's first).
 
-    Returns a dict of numpy arrays sampled at ``output.record_rate`` (N
-    samples, 6 joints, 2 arms right then left): ``t`` (N,) s; ``q``, ``qd``,
-    ``q_des``, ``qd_des`` (N, 6) rad, rad/s; ``torque`` (applied, clipped),
-    ``torque_unclipped``, ``torque_min``, ``torque_max`` (N, 6) N m;
-    ``clipped`` (N, 6) bool; ``s`` (N, 6) sliding variables;
-    ``ee_position``, ``ee_desired``, ``ee_error``, ``load_force`` (N, 2, 3)
-    m, N; ``ee_error_norm`` (N, 2) m (E(t), eq 59); ``load_share`` (N, 2) %;
+    Any robot the configuration describes runs (the Scout, or e.g.
+    ``examples/two_pandas/config.toml``). Returns a dict of numpy arrays
+    sampled at ``output.record_rate`` (N samples, n joints in the order of
+    ``joint_names``, m end effectors in the order of ``end_effectors``; the
+    Scout: 6 joints, 2 arms right then left): ``t`` (N,) s; ``q``, ``qd``,
+    ``q_des``, ``qd_des`` (N, n) rad, rad/s; ``torque`` (applied, clipped),
+    ``torque_unclipped``, ``torque_min``, ``torque_max`` (N, n) N m;
+    ``clipped`` (N, n) bool; ``s`` (N, n) sliding variables;
+    ``ee_position``, ``ee_desired``, ``ee_error``, ``load_force`` (N, m, 3)
+    m, N; ``ee_error_norm`` (N, m) m (E(t), eq 59); ``load_share`` (N, m) %;
     ``internal_force`` (N,) N (see :func:`internal_force`);
     and the summary ``failure`` (None or dict), ``max_error``, ``rms_error``,
     ``peak_torque``, ``peak_command``, ``saturated_time``, ``first_clip``,
@@ -478,7 +484,8 @@ def dlcc(config: ConfigLike = None, record: bool = False) -> List[Dict[str, Any]
 def physical_limit(config: ConfigLike = None) -> Dict[str, Any]:
     """The largest payload the motors can hold on the path at all (kg), with
     the time, joint and torque that bind: ``payload``, ``t``, ``joint``,
-    ``torque``."""
+    ``torque``. Computed on the Scout's layout; another robot raises
+    :class:`ConfigError` naming its layout."""
     return _core.physical_limit(**_config_args(config))
 
 

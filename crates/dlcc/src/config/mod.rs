@@ -18,9 +18,11 @@
 //! | `template.rs` | [`Config::to_toml_string`], the commented file |
 //! | `robot.rs` | the robot a configuration describes (the Scout, a URDF, composed arms) |
 //! | `build.rs` | the path and the payload a configuration describes |
+//! | `weights.rs` | `[controller]`'s per-joint lists at the loaded robot's sizes |
 //!
-//! Controller settings are kept as plain data here; the simulation maps them
-//! onto `osmc::Settings`.
+//! Controller settings are kept as plain data here; `weights.rs` sizes the
+//! per-joint lists for the loaded robot and the scenario maps them onto
+//! `osmc::DynSettings`.
 
 mod build;
 pub use build::Task;
@@ -31,6 +33,8 @@ pub mod schema;
 mod template;
 mod types;
 mod validate;
+mod weights;
+pub use weights::ControllerWeights;
 
 pub use types::{
     ArmConfig, Attachment, BoundsConfig, Config, ControlTiming, ControllerChoice, ControllerConfig,

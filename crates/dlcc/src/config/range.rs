@@ -257,6 +257,55 @@ impl Range<Vec<f64>> for List {
     }
 }
 
+/// A per-joint list of `[controller]`: one number for every joint (or
+/// state), or one per joint, each within `each`. Its length is checked
+/// against the loaded robot ([`super::ControllerConfig::weights`]).
+pub struct PerJoint {
+    /// The lengths it takes, e.g. "one number for every joint or one per
+    /// joint of the robot".
+    pub lengths: &'static str,
+    /// The bound on each.
+    pub each: Each,
+}
+
+impl Requirement for PerJoint {
+    fn requirement(&self) -> String {
+        format!("{}, each {}", self.lengths, self.each.text())
+    }
+}
+
+impl Range<Vec<f64>> for PerJoint {
+    fn check(&self, key: &str, v: &Vec<f64>) -> Result<()> {
+        if v.is_empty() {
+            return Err(invalid(key, self.requirement(), "[]"));
+        }
+        match v.iter().find(|x| !self.each.holds(**x)) {
+            Some(x) => Err(invalid(
+                key,
+                format!("a list of numbers {}", self.each.text()),
+                format!("{v:?}, with {x}"),
+            )),
+            None => Ok(()),
+        }
+    }
+}
+
+/// Each list of a list of lists (one per end effector); unset passes.
+impl Range<Option<Vec<Vec<f64>>>> for PerJoint {
+    fn check(&self, key: &str, v: &Option<Vec<Vec<f64>>>) -> Result<()> {
+        match v {
+            Some(lists)
+                if lists
+                    .iter()
+                    .any(|l| Range::<Vec<f64>>::check(self, key, l).is_err()) =>
+            {
+                Err(invalid(key, self.requirement(), format!("{lists:?}")))
+            }
+            _ => Ok(()),
+        }
+    }
+}
+
 /// Exactly `len` names.
 pub struct Names {
     /// The fewest names.

@@ -67,6 +67,7 @@ plain_key_types!(
     Option<f64>,
     Option<String>,
     Option<Vec<f64>>,
+    Option<Vec<Vec<f64>>>,
     Vec<f64>,
     Vec<String>,
     Vec<[f64; 3]>,

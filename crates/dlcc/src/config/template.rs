@@ -144,6 +144,7 @@ mod tests {
         c.robot.urdf = Some("robots/a \"quoted\" name.urdf".into());
         c.robot.lock = vec!["head_pan".into(), "head_tilt=0.25".into()];
         c.controller.final_time = Some(5.0);
+        c.controller.qbar = Some(vec![vec![1.0], vec![2.0, 2.0, 2.0]]);
         c.path.start = Some(vec![0.1, -0.3, -1.4, -0.1, -0.3, -1.4]);
         c.path.rest = Some(vec![0.0, -0.4, -1.2, 0.0, -0.4, -1.2]);
         c
@@ -347,6 +348,10 @@ mod tests {
                 format!("{:?}", vec![1.0; n - 1])
             }
             r if r.starts_with("at least 1 ") => "[]".into(),
+            // A per-joint list: empty; unset, a list of lists: one empty.
+            r if r.starts_with("one number for every ") => {
+                default.map_or_else(|| "[[]]".into(), |_| "[]".into())
+            }
             r if r.starts_with("arm tables with distinct prefixes") => {
                 let arm = "{ urdf = \"a.urdf\", prefix = \"a\", end_effector = \"e\" }";
                 format!("[{arm}, {arm}]")

@@ -8,7 +8,7 @@
 use scout_dyn::SCOUT_END_EFFECTORS;
 
 use super::range::{
-    Arms, AtMost, Between, Each, Finite, Fraction, List, Names, NonNegative, Positive,
+    Arms, AtMost, Between, Each, Finite, Fraction, Names, NonNegative, PerJoint, Positive,
     RigidBodyInertia, WholeFraction,
 };
 use super::schema::section;
@@ -399,6 +399,15 @@ named_enum! {
     }
 }
 
+/// The lengths of a per-joint list of `[controller]`
+/// (`config/weights.rs` sizes it for the loaded robot).
+const JOINT_LISTS: &str = "one number for every joint or one per joint of the robot";
+/// The lengths of `controller.q`.
+const STATE_LISTS: &str = "one number for every state, one per joint (its position and speed \
+                           alike) or one per state of the robot";
+/// The lengths of a load-distribution weight.
+const ARM_LISTS: &str = "one number for every joint of the arm or one per joint of the arm";
+
 section! {
     /// `[controller]`: weights and OSMC settings; the defaults are the
     /// paper's (Table IV) where it gives them.
@@ -407,15 +416,28 @@ section! {
         which: ControllerChoice = ControllerChoice::Both;
         /// The SDRE baseline's law (`docs/reproduction.md` compares both).
         sdre: SdreBaselineChoice = SdreBaselineChoice::Full;
-        /// Diagonal of R (Table IV).
-        r: Vec<f64> = vec![0.01; 6], range List { len: 6, each: Each::Positive };
-        /// Diagonal of Q (Table IV).
-        q: Vec<f64> = vec![100.0; 12], range List { len: 12, each: Each::NonNegative };
-        /// Diagonal of the right arm's load-distribution weight Qbar_r
-        /// (Table IV).
-        qbar_right: Vec<f64> = vec![1.0; 3], range List { len: 3, each: Each::Positive };
-        /// Diagonal of the left arm's Qbar_l (Table IV).
-        qbar_left: Vec<f64> = vec![1.0; 3], range List { len: 3, each: Each::Positive };
+        /// Diagonal of R (Table IV), one input weight per joint in the
+        /// order of the robot's joints; one value applies to every joint.
+        r: Vec<f64> = vec![0.01], range PerJoint { lengths: JOINT_LISTS, each: Each::Positive };
+        /// Diagonal of Q (Table IV) over the states `[q, q_dot]`: one value
+        /// for every state, one per joint (the same weight on a joint's
+        /// position and speed), or one per state (positions, then speeds).
+        q: Vec<f64> = vec![100.0], range PerJoint { lengths: STATE_LISTS, each: Each::NonNegative };
+        /// Diagonal of the load-distribution weight Qbar of the first end
+        /// effector (the Scout's right arm, Qbar_r of Table IV), one value
+        /// per joint of its arm or one for all of them.
+        qbar_right: Vec<f64> = vec![1.0], range PerJoint { lengths: ARM_LISTS, each: Each::Positive };
+        /// Diagonal of Qbar of the second end effector (the Scout's left
+        /// arm, Qbar_l).
+        qbar_left: Vec<f64> = vec![1.0], range PerJoint { lengths: ARM_LISTS, each: Each::Positive };
+        /// The load-distribution weights of every end effector, in the order
+        /// of the robot's end effectors, each a diagonal as `qbar_right`
+        /// (e.g. `[[1.0], [1.0], [2.0]]` for three grippers). Unset: the
+        /// first end effector takes `qbar_right` and the second `qbar_left`;
+        /// a robot with more than two end effectors needs this key. When set,
+        /// `qbar_right` and `qbar_left` must keep their defaults.
+        #[serde(skip_serializing_if = "Option::is_none")]
+        qbar: Option<Vec<Vec<f64>>> = None, range PerJoint { lengths: ARM_LISTS, each: Each::Positive };
         /// Where the Riccati gain comes from.
         gain: GainChoice = GainChoice::Exact;
         /// Terms of the power series when `gain = "psa"`.
@@ -447,8 +469,8 @@ section! {
         /// loses half its error per period) with room for the plant's 10 %
         /// mass error.
         lambda: f64 = 500.0, range Positive;
-        /// Reaching rates eta of eq (23).
-        eta: Vec<f64> = vec![0.1; 6], range List { len: 6, each: Each::Positive };
+        /// Reaching rates eta of eq (23), one per joint or one for all.
+        eta: Vec<f64> = vec![0.1], range PerJoint { lengths: JOINT_LISTS, each: Each::Positive };
     }
     sections {
         /// `[controller.bounds]`.
@@ -466,9 +488,9 @@ section! {
         friction: f64 = 0.2, range Fraction { from: 0.0 };
         /// Relative bound on the payload mass.
         payload: f64 = 0.1, range Fraction { from: 0.0 };
-        /// Unmodelled torque per joint (N m); the default is about 1 % of
-        /// stall torque.
-        disturbance: Vec<f64> = vec![0.01; 6], range List { len: 6, each: Each::NonNegative };
+        /// Unmodelled torque per joint (N m), one per joint or one for all;
+        /// the default is about 1 % of the Scout's stall torque.
+        disturbance: Vec<f64> = vec![0.01], range PerJoint { lengths: JOINT_LISTS, each: Each::NonNegative };
     }
 }
 

@@ -235,8 +235,8 @@ mod tests {
                 "simulation.control_rate must be a whole fraction",
             ),
             (
-                "[controller]\nr = [0.01, 0.01]\n",
-                "controller.r must be a list of 6 numbers (got 2 numbers)",
+                "[controller]\nr = []\n",
+                "controller.r must be one number for every joint or one per joint of the robot, each > 0 (got [])",
             ),
             (
                 "[controller]\neta = [0.1, 0.1, 0.1, 0.1, 0.1, 0.0]\n",

@@ -1,0 +1,65 @@
+"""The two-Panda example (``examples/two_pandas``: 2 x 7 joints carrying a
+box) from Python: ``cooparm.simulate`` and ``cooparm.dlcc`` run it as the
+CLI does, sized by the robot; what only the Scout runs (its fixed-size
+controller objects, the physical limit) raises an error naming the
+robot's layout."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import cooparm
+
+ROOT = Path(__file__).resolve().parents[2]
+EXAMPLE = ROOT / "examples" / "two_pandas" / "config.toml"
+
+
+def pandas_config(tmp_path, extra=""):
+    """The example as a file outside its directory (its relative URDF paths
+    made absolute), with `extra` TOML appended."""
+    text = EXAMPLE.read_text().replace('"../../crates/', f'"{ROOT}/crates/')
+    f = tmp_path / "two_pandas.toml"
+    f.write_text(text + "\n" + extra)
+    return str(f)
+
+
+def test_simulate_runs_the_two_pandas_at_their_sizes():
+    r = cooparm.simulate(str(EXAMPLE), controller="osmc", payload=0.0, timing="sampled")
+    n = len(r["t"])
+    assert n > 1000
+    for k in ("q", "qd", "q_des", "torque", "s"):
+        assert r[k].shape == (n, 14), k
+    assert r["ee_position"].shape == (n, 2, 3)
+    assert r["joint_names"][0] == "right_panda_joint1"
+    assert r["joint_names"][13] == "left_panda_joint7"
+    assert r["end_effectors"] == ["right_panda_hand", "left_panda_hand"]
+    np.testing.assert_allclose(
+        r["ee_error_norm"], np.linalg.norm(r["ee_position"] - r["ee_desired"], axis=2),
+        atol=1e-12)
+    assert r["failure"] is None
+    assert np.max(r["ee_error_norm"]) < 0.01
+    # The hands hold the box 0.3 m apart (the example's grip offsets).
+    gap = np.linalg.norm(r["ee_desired"][:, 1] - r["ee_desired"][:, 0], axis=1)
+    np.testing.assert_allclose(gap, 0.3, atol=1e-12)
+
+
+def test_dlcc_of_the_two_pandas_names_the_binding_joint(tmp_path):
+    config = pandas_config(
+        tmp_path, '[controller]\nwhich = "osmc"\n[simulation]\ncontrol = "sampled"\n')
+    (r,) = cooparm.dlcc(config)
+    assert (r["controller"], r["timing"]) == ("osmc", "sampled")
+    assert r["dlcc"] is not None and 1.0 < r["dlcc"] < 40.0 and not r["reached_max"]
+    f = r["failure"]
+    assert f["t"] > 0.0
+    assert "panda_joint" in f["message"], f["message"]
+    passed = [t["payload"] for t in r["trials"] if t["passed"]]
+    failed = [t["payload"] for t in r["trials"] if not t["passed"]]
+    assert max(passed) == pytest.approx(r["dlcc"]) and min(failed) > r["dlcc"]
+
+
+def test_what_only_the_scout_runs_names_the_layout():
+    with pytest.raises(cooparm.CooparmError, match="2 arms of 7 joints"):
+        cooparm.physical_limit(str(EXAMPLE))
+    with pytest.raises(cooparm.CooparmError, match="2 arms of 7 joints"):
+        cooparm.Osmc(str(EXAMPLE))
