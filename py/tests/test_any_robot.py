@@ -15,10 +15,13 @@ ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE = ROOT / "examples" / "two_pandas" / "config.toml"
 
 
-def pandas_config(tmp_path, extra=""):
+def pandas_config(tmp_path, controller="", extra=""):
     """The example as a file outside its directory (its relative URDF paths
-    made absolute), with `extra` TOML appended."""
+    made absolute), with `controller` keys added to its `[controller]` and
+    `extra` TOML appended."""
     text = EXAMPLE.read_text().replace('"../../crates/', f'"{ROOT}/crates/')
+    assert text.count("\n[controller]\n") == 1
+    text = text.replace("\n[controller]\n", f"\n[controller]\n{controller}\n")
     f = tmp_path / "two_pandas.toml"
     f.write_text(text + "\n" + extra)
     return str(f)
@@ -46,7 +49,7 @@ def test_simulate_runs_the_two_pandas_at_their_sizes():
 
 def test_dlcc_of_the_two_pandas_names_the_binding_joint(tmp_path):
     config = pandas_config(
-        tmp_path, '[controller]\nwhich = "osmc"\n[simulation]\ncontrol = "sampled"\n')
+        tmp_path, controller='which = "osmc"', extra='[simulation]\ncontrol = "sampled"\n')
     (r,) = cooparm.dlcc(config)
     assert (r["controller"], r["timing"]) == ("osmc", "sampled")
     assert r["dlcc"] is not None and 1.0 < r["dlcc"] < 40.0 and not r["reached_max"]

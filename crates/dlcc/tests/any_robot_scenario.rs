@@ -204,3 +204,37 @@ fn the_two_panda_result_does_not_depend_on_the_plant_step() {
         );
     }
 }
+
+/// The Baxter example (2 x 7 joints on a fixed torso), its URDF as
+/// `./fetch_urdf.sh` installs it or else the committed copy of the same file.
+fn baxter() -> Scenario {
+    let mut c = example("baxter");
+    let fetched = c.robot.urdf.clone().expect("a URDF");
+    if !std::path::Path::new(&fetched).exists() {
+        c.robot.urdf = Some(format!(
+            "{}/../scout-dyn/tests/data/example-robot-data/baxter.urdf",
+            env!("CARGO_MANIFEST_DIR")
+        ));
+    }
+    Scenario::new(&c).expect("the Baxter example")
+}
+
+/// OSMC and SDRE carry nothing along Baxter's path within 1 cm.
+#[test]
+fn osmc_and_sdre_track_the_baxter_path_within_a_centimetre() {
+    let s = baxter();
+    assert!(matches!(s.motion, Motion::Any(_)));
+    for (kind, timing) in [
+        (ControllerKind::Osmc, Timing::Sampled { rate: 1000.0 }),
+        (ControllerKind::Sdre, continuous()),
+    ] {
+        let e = max_error(&s, kind, timing, 0.0);
+        println!(
+            "baxter {} {}: max E {:.4} mm",
+            kind.name(),
+            timing.name(),
+            e * 1e3
+        );
+        assert!(e < 0.01, "{} {}: {e} m", kind.name(), timing.name());
+    }
+}

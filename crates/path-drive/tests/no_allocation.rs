@@ -49,7 +49,8 @@ fn allocations_per_run(scenario: &Scenario, mut ctrl: PathController, rate: f64)
                 (t, q, [0.0; 6])
             } else {
                 let r = scenario
-                    .reference
+                    .scout_reference("the Scout's reference")
+                    .expect("the Scout")
                     .at((t - HOMING_TIME).min(path_end))
                     .unwrap();
                 let q = std::array::from_fn(|j| r.q[j] + 1e-3 * (j as f64 - 2.5));
