@@ -85,12 +85,12 @@ pub fn config(print: bool, check: Option<&Path>) -> anyhow::Result<()> {
         // robot (a `[robot] urdf` file is read), the path and its survey
         // (reachability, singularities, joint limits), the controllers.
         let scenario = Scenario::new(&config).with_context(|| format!("{}", p.display()))?;
-        let survey = scenario.reference.survey();
+        let survey = scenario.motion.margins();
         say!(
             "{}: valid ({} joints, a {:.3} s path: closest to a joint limit {:.3} rad, smallest Jacobian singular value {:.4} m/rad)",
             p.display(),
             scenario.robot.dof(),
-            scenario.reference.path().duration(),
+            scenario.motion.path().duration(),
             survey.min_limit_margin,
             survey.min_singular_value
         );

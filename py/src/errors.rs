@@ -301,7 +301,8 @@ pub(crate) fn dlcc_err(e: ::dlcc::DlccError) -> PyErr {
         | E::ConfigValue { .. }
         | E::InvalidParameter { .. }
         | E::RobotShape { .. }
-        | E::UnsupportedGrippers { .. } => err(Kind::Config, e.to_string()),
+        | E::UnsupportedGrippers { .. }
+        | E::ScoutOnly { .. } => err(Kind::Config, e.to_string()),
         E::Unreachable { .. }
         | E::JointLimit { .. }
         | E::SingularJacobian { .. }
