@@ -205,18 +205,9 @@ fn the_two_panda_result_does_not_depend_on_the_plant_step() {
     }
 }
 
-/// The Baxter example (2 x 7 joints on a fixed torso), its URDF as
-/// `./fetch_urdf.sh` installs it or else the committed copy of the same file.
+/// The Baxter example (2 x 7 joints on a fixed torso).
 fn baxter() -> Scenario {
-    let mut c = example("baxter");
-    let fetched = c.robot.urdf.clone().expect("a URDF");
-    if !std::path::Path::new(&fetched).exists() {
-        c.robot.urdf = Some(format!(
-            "{}/../scout-dyn/tests/data/example-robot-data/baxter.urdf",
-            env!("CARGO_MANIFEST_DIR")
-        ));
-    }
-    Scenario::new(&c).expect("the Baxter example")
+    Scenario::new(&example("baxter")).expect("the Baxter example")
 }
 
 /// OSMC and SDRE carry nothing along Baxter's path within 1 cm.

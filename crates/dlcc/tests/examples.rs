@@ -66,15 +66,7 @@ fn the_two_panda_example_is_two_independent_seven_joint_arms() {
 
 #[test]
 fn the_baxter_example_is_two_independent_seven_joint_arms() {
-    let mut c = Config::load(example("baxter")).expect("examples/baxter/config.toml");
-    // Without ./fetch_urdf.sh, the committed copy of the same URDF.
-    let fetched = c.robot.urdf.clone().expect("a URDF");
-    if !std::path::Path::new(&fetched).exists() {
-        c.robot.urdf = Some(format!(
-            "{}/../scout-dyn/tests/data/example-robot-data/baxter.urdf",
-            env!("CARGO_MANIFEST_DIR")
-        ));
-    }
+    let c = Config::load(example("baxter")).expect("examples/baxter/config.toml");
     let (robot, _) = c.robot.load().expect("Baxter");
     let layout = robot.layout();
     assert_eq!(layout.arm_dofs(), [7, 7]);
