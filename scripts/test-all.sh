@@ -62,11 +62,15 @@ cargo build --release --locked --bin cooparm
 COOPARM_BIN="$TARGET/release/cooparm" bash scripts/test-python.sh
 PY="${VENV:-$ROOT/target/py-venv}/bin/python"
 
-echo "== the CLI: simulate and the main job (dlcc), MCAP read back"
+echo "== the CLI: simulate and the main job (dlcc), MCAP read back, the two-Panda layout"
 mkdir -p "$TARGET/ci"
 "$TARGET/release/cooparm" simulate --controller osmc --payload 0.3 --out "$TARGET/ci/simulate.mcap"
 "$PY" scripts/check_mcap.py "$TARGET/ci/simulate.mcap" --layout docs/foxglove-layout.json
 "$TARGET/release/cooparm" dlcc --out "$TARGET/ci/dlcc.mcap"
 "$PY" scripts/check_mcap.py "$TARGET/ci/dlcc.mcap"
+# Another robot: the layout `cooparm layout` writes for it resolves in its recording.
+"$TARGET/release/cooparm" simulate --config examples/two_pandas/config.toml --controller osmc --out "$TARGET/ci/pandas.mcap"
+"$TARGET/release/cooparm" layout --config examples/two_pandas/config.toml --out "$TARGET/ci/pandas-layout.json"
+"$PY" scripts/check_mcap.py "$TARGET/ci/pandas.mcap" --layout "$TARGET/ci/pandas-layout.json"
 disk_free
 echo "all test suites passed"

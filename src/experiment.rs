@@ -16,7 +16,7 @@ use dlcc::{Config, DlccError, McapRecorder};
 const DLCC_RECORD_HZ: f64 = 250.0;
 
 /// Loads `--config FILE` or the default (the paper's scenario).
-fn load_config(path: Option<&Path>) -> anyhow::Result<Config> {
+pub fn load_config(path: Option<&Path>) -> anyhow::Result<Config> {
     Ok(match path {
         Some(p) => Config::load(p)?,
         None => Config::default(),
@@ -176,7 +176,8 @@ pub fn simulate(
         None => say!("  never saturated"),
     }
     if let Some(mut rec) = recorder.take() {
-        // No topic prefix: docs/foxglove-layout.json opens the file as it is.
+        // No topic prefix: the layout of `cooparm layout` (docs/foxglove-layout.json
+        // on the Scout) opens the file as it is.
         let mut meta = std::collections::BTreeMap::new();
         meta.insert("controller".to_string(), kind.name().to_string());
         meta.insert("timing".to_string(), timing.name().to_string());

@@ -29,6 +29,7 @@ macro_rules! say {
 mod drive_cli;
 mod experiment;
 mod info;
+mod layout_cli;
 mod link_cli;
 mod named_arg;
 mod signals;
@@ -83,6 +84,16 @@ enum Command {
         #[arg(long)]
         config: Option<PathBuf>,
         /// The MCAP file to write (default: the configuration's output.mcap).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// The Foxglove layout of the configured robot's `simulate` recordings
+    /// (docs/foxglove-layout.json is the Scout's): prints it, or writes `--out`.
+    Layout {
+        /// A TOML configuration (default: the Scout).
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// The JSON file to write (default: print it).
         #[arg(long)]
         out: Option<PathBuf>,
     },
@@ -164,6 +175,7 @@ fn main() -> ExitCode {
             out.as_deref(),
         ),
         Command::Dlcc { config, out } => experiment::dlcc(config.as_deref(), out.as_deref()),
+        Command::Layout { config, out } => layout_cli::run(config.as_deref(), out.as_deref()),
         Command::Config { print, check } => experiment::config(print, check.as_deref()),
         Command::Emulate {
             faults,

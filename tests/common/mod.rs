@@ -1,7 +1,7 @@
 //! Helpers of the CLI tests: the built binary, scratch directories, child
 //! processes with a deadline, signals, and the MCAP files read back (every
 //! message checked against its channel's schema).
-#![allow(dead_code)]
+#![allow(dead_code, unused_imports)]
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Output, Stdio};

@@ -18,6 +18,7 @@
 //! | [`simplex`] | a small dense simplex method (Bland's rule): the physical limit's best internal forces of three grippers |
 //! | [`record`] | per-step and per-trial records: states, references, torques and clipping, sliding variables, `E(t)` of eq (59), load shares |
 //! | [`mcap_out`] | the MCAP recording (JSON channels for Foxglove, `foxglove.JointStates` for its 3D panel), written atomically |
+//! | [`foxglove_layout`] | the Foxglove layout of a recording for any robot (`cooparm layout`; `docs/foxglove-layout.json` is the Scout's) |
 //! | [`reference_source`] | what the closed loop asks of a desired motion, any layout |
 //! | [`motion`] | a scenario's desired motion, chosen by the layout: the Scout's closed-form reference or any robot's resolved-rate one |
 //! | [`stepper`] | a scenario's controller with its reference, stepped by an outside plant (Python, MuJoCo) |
@@ -39,6 +40,7 @@ pub mod closed_chain;
 pub mod config;
 pub mod error;
 mod fixed_len;
+pub mod foxglove_layout;
 pub mod limits;
 mod lu_in_place;
 pub mod mcap_out;

@@ -78,5 +78,5 @@ pub use scout::{SCOUT_END_EFFECTORS, SCOUT_FRICTION, SCOUT_URDF};
 pub use spatial::Transform;
 pub use spd3::spd3_inverse;
 pub use terms::Terms;
-pub use urdf::read_urdf_file;
+pub use urdf::{read_urdf_file, root_link};
 pub use urdf::{JointLock, UrdfOptions, DEFAULT_STRIBECK_VELOCITY, INERTIA_TOLERANCE};

@@ -150,6 +150,16 @@ pub(crate) fn parse(urdf: &str) -> Result<urdf_rs::Robot, ModelError> {
     urdf_rs::read_from_string(urdf).map_err(|e| ModelError::UrdfParse(e.to_string()))
 }
 
+/// The root link of a URDF (the one link that is no joint's child): the
+/// fixed frame of the robot's tree, e.g. `base_link` on the Scout and
+/// [`crate::BASE_LINK`] on composed arms. The URDF errors of [`parse`] and of
+/// the tree (several roots, a loop) are returned as the loader returns them.
+pub fn root_link(urdf: &str) -> Result<String, ModelError> {
+    let parsed = parse(urdf)?;
+    let t = tree(&parsed)?;
+    Ok(parsed.links[t.root].name.clone())
+}
+
 /// Reads a URDF file, at most one byte past [`crate::xml_limits::MAX_URDF_BYTES`]
 /// (so a huge file or an endless stream is refused without reading it whole;
 /// parsing then refuses the oversize text).

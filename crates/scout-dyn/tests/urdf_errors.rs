@@ -258,3 +258,20 @@ fn inertial_origin_rotation_is_applied() {
         expected
     );
 }
+
+#[test]
+fn the_root_link_is_the_link_no_joint_moves() {
+    assert_eq!(
+        scout_dyn::root_link(&one_joint("revolute", "")).expect("one root"),
+        "base"
+    );
+    let two_roots = one_joint("revolute", r#"<link name="floating_part"/>"#);
+    assert!(matches!(
+        scout_dyn::root_link(&two_roots),
+        Err(ModelError::RootCount { count: 2, .. })
+    ));
+    assert!(matches!(
+        scout_dyn::root_link("<robot"),
+        Err(ModelError::UrdfParse(_))
+    ));
+}
