@@ -21,4 +21,7 @@ def scout_sdc(seed: int = 0):
     qd = r.uniform(-1.0, 1.0, 6)
     A, B = robot.sdc(q, qd)
     c = cooparm.default_config()["controller"]
-    return A, B, np.diag(c["q"]), np.diag(c["r"])
+    # A weight list of one value applies to every state / input.
+    Q = np.diag(np.broadcast_to(c["q"], A.shape[0]))
+    R = np.diag(np.broadcast_to(c["r"], B.shape[1]))
+    return A, B, Q, R
