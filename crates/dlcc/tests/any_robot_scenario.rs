@@ -8,7 +8,7 @@ use std::path::PathBuf;
 
 use dlcc::motion::Motion;
 use dlcc::scenario::{ControllerKind, Scenario};
-use dlcc::simulate::Timing;
+use dlcc::simulate::{Timing, TimingKind};
 use dlcc::{Config, DlccError, ReferenceSource};
 
 fn example(name: &str) -> Config {
@@ -19,13 +19,6 @@ fn example(name: &str) -> Config {
 
 fn pandas() -> Scenario {
     Scenario::new(&example("two_pandas")).expect("the two-Panda example")
-}
-
-fn continuous() -> Timing {
-    Timing::Continuous {
-        gain_period: dlcc::scenario::GAIN_PERIOD,
-        jacobian_period: dlcc::scenario::JACOBIAN_PERIOD,
-    }
 }
 
 /// The largest end-effector error E(t) of eq (59) over both arms (m).
@@ -125,11 +118,14 @@ fn per_joint_lists_of_another_length_are_errors_naming_the_key() {
 #[test]
 fn osmc_and_sdre_track_the_two_panda_path_within_a_centimetre() {
     let s = pandas();
-    let sampled = Timing::Sampled { rate: 1000.0 };
+    let (continuous, sampled) = (
+        s.timing(Some(TimingKind::Continuous)),
+        s.timing(Some(TimingKind::Sampled)),
+    );
     for (kind, timing) in [
-        (ControllerKind::Osmc, continuous()),
+        (ControllerKind::Osmc, continuous),
         (ControllerKind::Osmc, sampled),
-        (ControllerKind::Sdre, continuous()),
+        (ControllerKind::Sdre, continuous),
     ] {
         let e = max_error(&s, kind, timing, 0.0);
         println!("{} {}: max E {:.4} mm", kind.name(), timing.name(), e * 1e3);
@@ -182,9 +178,18 @@ fn the_two_panda_result_does_not_depend_on_the_plant_step() {
     c.simulation.continuous_step *= 0.5;
     let fine = Scenario::new(&c).expect("half the step");
     for (kind, timing) in [
-        (ControllerKind::Osmc, continuous()),
-        (ControllerKind::Sdre, continuous()),
-        (ControllerKind::Osmc, Timing::Sampled { rate: 1000.0 }),
+        (
+            ControllerKind::Osmc,
+            coarse.timing(Some(TimingKind::Continuous)),
+        ),
+        (
+            ControllerKind::Sdre,
+            coarse.timing(Some(TimingKind::Continuous)),
+        ),
+        (
+            ControllerKind::Osmc,
+            coarse.timing(Some(TimingKind::Sampled)),
+        ),
     ] {
         let a = max_error(&coarse, kind, timing, 0.0);
         let b = max_error(&fine, kind, timing, 0.0);
@@ -216,8 +221,8 @@ fn osmc_and_sdre_track_the_baxter_path_within_a_centimetre() {
     let s = baxter();
     assert!(matches!(s.motion, Motion::Any(_)));
     for (kind, timing) in [
-        (ControllerKind::Osmc, Timing::Sampled { rate: 1000.0 }),
-        (ControllerKind::Sdre, continuous()),
+        (ControllerKind::Osmc, s.timing(Some(TimingKind::Sampled))),
+        (ControllerKind::Sdre, s.timing(Some(TimingKind::Continuous))),
     ] {
         let e = max_error(&s, kind, timing, 0.0);
         println!(
